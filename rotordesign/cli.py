@@ -1,0 +1,223 @@
+"""The ``rotordesign`` command, kept thin: parse, load, run, print; heavy imports inside commands.
+
+Exit codes: 0 success; 1 a case, solve or model-validity check failed; 2 invalid input (a
+one-line ``FILE: field.path: reason`` on stderr, no traceback); 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+
+from rotordesign import __version__
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    from rotordesign.errors import InputError
+
+    try:
+        return args.command(args)
+    except InputError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    except Exception as e:  # noqa: BLE001 - solver failures: a message, not a traceback
+        if not _is_solver_failure(e):
+            raise
+        print(f"error: {type(e).__name__}: {e}", file=sys.stderr)
+        return 1
+
+
+def _is_solver_failure(e: Exception) -> bool:
+    # ModelValidityError (ε ≥ 1), NewmarkDivergence, CasadiIntegrationError and the HB and
+    # continuation Newton failures all derive from RuntimeError; anything else is a bug and
+    # keeps its traceback.
+    return isinstance(e, RuntimeError | ArithmeticError | __import__("numpy").linalg.LinAlgError)
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="rotordesign",
+        description="Flexible rotors with squeeze film dampers: check model and study files, "
+        "modal analysis, parameter studies. File formats: docs/yaml.md.",
+    )
+    p.add_argument("--version", action="version", version=f"rotordesign {__version__}")
+    sub = p.add_subparsers(title="commands", required=True, metavar="COMMAND")
+
+    check = sub.add_parser("check", help="validate a model or study file and summarise it")
+    check.add_argument("file", metavar="FILE.yaml")
+    check.set_defaults(command=_check)
+
+    modal = sub.add_parser("modal", help="natural frequencies and forward critical speeds")
+    modal.add_argument("model", metavar="MODEL.yaml")
+    modal.add_argument(
+        "--speed",
+        type=float,
+        default=0.0,
+        metavar="RPM",
+        help="rotor speed for the natural frequencies [rpm] (default 0)",
+    )
+    modal.add_argument("--modes", type=int, default=12, help="number of modes (default 12)")
+    modal.add_argument(
+        "--range",
+        type=float,
+        nargs=2,
+        default=(0.0, 10000.0),
+        metavar=("MIN", "MAX"),
+        help="critical-speed search range [rpm]",
+    )
+    modal.add_argument("--json", action="store_true", help="print JSON instead of tables")
+    modal.set_defaults(command=_modal)
+
+    run = sub.add_parser("run", help="run parameter studies (resumable: finished cases are kept)")
+    run.add_argument("studies", nargs="+", metavar="STUDY.yaml")
+    run.add_argument(
+        "--out",
+        default="results",
+        metavar="DIR",
+        help="results root; each study writes DIR/<study>/ (default results)",
+    )
+    run.add_argument(
+        "--jobs",
+        type=_positive_int,
+        default=None,
+        metavar="N",
+        help="worker processes (default: one per CPU; 1 = serial)",
+    )
+    run.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="run cases on a Dask distributed scheduler (needs dask[distributed])",
+    )
+    run.add_argument("--no-figures", action="store_true", help="skip figures (CSV/JSON only)")
+    run.set_defaults(command=_run)
+    return p
+
+
+def _positive_int(text: str) -> int:
+    if not text.isdigit() or int(text) < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number ≥ 1, got {text!r}")
+    return int(text)
+
+
+def _load_any(path: str):
+    """(study or None, model) for a model or study file."""
+    from rotordesign.model.yaml_io import model_from_mapping, read_yaml
+    from rotordesign.study.schema import is_study_mapping, load_study
+
+    data = read_yaml(path)
+    if is_study_mapping(data):
+        study = load_study(path)
+        return study, study.model
+    return None, model_from_mapping(data, path)
+
+
+def _check(args: argparse.Namespace) -> int:
+    study, model = _load_any(args.file)
+    for line in model_summary(model):
+        print(line)
+    if study is not None:
+        print(f"study:     {study.name} ({len(study.cases)} cases), analysis {study.analysis_type}")
+        for case in study.cases[:10]:
+            print(f"  case {case.case_id}")
+        if len(study.cases) > 10:
+            print(f"  ... and {len(study.cases) - 10} more")
+    print(f"{args.file}: OK")
+    return 0
+
+
+def model_summary(model) -> list[str]:
+    import math
+
+    from rotordesign.model.assembly import assemble
+
+    rotor = assemble(model)
+    shaft = sum(
+        math.pi * (s.outer_radius**2 - s.inner_radius**2) * s.length * s.material.rho
+        for s in model.sections
+    )
+    points = sum(m.m for m in model.masses)
+    sup = ", ".join(
+        f"{s.name}@{s.position:g} m" + (" +SFD" if s.sfd else "") for s in model.supports
+    )
+    return [
+        f"model:     {model.name} ({model.length:g} m, {len(model.sections)} shaft sections)",
+        f"nodes:     {len(rotor.nodes)}   DOFs: {rotor.n_dof}",
+        f"masses:    {len(model.masses)} ({points:.4g} kg)",
+        f"supports:  {len(model.supports)} ({sup})",
+        f"unbalance: {len(model.unbalances)}   damping: {model.damping.kind}",
+        f"total mass: {shaft + points:.4g} kg (shaft {shaft:.4g} kg)",
+    ]
+
+
+def _modal(args: argparse.Namespace) -> int:
+    import math
+
+    from rotordesign.analyses.modal import critical_speeds, natural_frequencies
+    from rotordesign.model.assembly import assemble
+
+    _, model = _load_any(args.model)  # a model, or a study's model after its overrides
+    rotor = assemble(model)
+    modes = natural_frequencies(rotor, args.speed * math.pi / 30.0, n_modes=args.modes)
+    crit = critical_speeds(rotor, speed_range_rpm=tuple(args.range), n=3)
+    if args.json:
+        out = {
+            "model": model.name,
+            "speed_rpm": args.speed,
+            "natural_frequencies": [{"hz": m.hz, "rpm": m.rpm, "whirl": m.whirl} for m in modes],
+            "critical_speeds": [{"hz": c.hz, "rpm": c.rpm, "whirl": c.whirl} for c in crit],
+        }
+        print(json.dumps(out, indent=1))
+        return 0
+    print(f"{model.name}: natural frequencies at {args.speed:g} rpm")
+    print(f"  {'mode':>4} {'f [Hz]':>10} {'[rpm]':>10}  whirl     zeta")
+    for i, m in enumerate(modes, 1):
+        print(f"  {i:4d} {m.hz:10.3f} {m.rpm:10.1f}  {m.whirl:<9} {m.damping_ratio:.4f}")
+    lo, hi = args.range
+    print(f"forward critical speeds in {lo:g} … {hi:g} rpm")
+    for c in crit:
+        print(f"  {c.order:4d} {c.hz:10.3f} {c.rpm:10.1f}  {c.whirl}")
+    if not crit:
+        print("  none")
+    return 0
+
+
+def _run(args: argparse.Namespace) -> int:
+    from rotordesign.errors import InputError
+    from rotordesign.model.yaml_io import read_yaml
+    from rotordesign.study.runner import format_report, run_study
+    from rotordesign.study.schema import is_study_mapping, load_study
+
+    for path in args.studies:  # every input valid before any case runs
+        if not is_study_mapping(read_yaml(path)):
+            raise InputError(path, "", "not a study file (needs study:, model:, analysis:)")
+    studies = [load_study(path) for path in args.studies]
+    names = [s.name for s in studies]
+    for name in names:
+        if names.count(name) > 1:
+            raise InputError(args.studies[names.index(name)], "study", f"{name!r} given twice")
+    reports = []
+    for study in studies:
+        reports.append(
+            run_study(
+                study,
+                args.out,
+                jobs=args.jobs,
+                figures=not args.no_figures,
+                scheduler=args.scheduler,
+                echo=lambda line: print(line, flush=True),
+            )
+        )
+    for report in reports:
+        print(format_report(report))
+    return 0 if all(r.ok for r in reports) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

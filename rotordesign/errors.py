@@ -1,0 +1,35 @@
+"""Errors in user input (model and study files), reported as ``FILE: field.path: reason``."""
+
+from __future__ import annotations
+
+
+class InputError(Exception):
+    """Invalid input in a file: the CLI prints it on one line and exits with code 2."""
+
+    def __init__(self, file: str, path: str, reason: str):
+        self.file, self.path, self.reason = str(file), path, reason
+        super().__init__(str(self))
+
+    def __str__(self) -> str:
+        where = f"{self.file}: {self.path}" if self.path else self.file
+        return f"{where}: {self.reason}"
+
+    def __reduce__(self):  # picklable across processes (the default would pass one argument)
+        return (InputError, (self.file, self.path, self.reason))
+
+
+def join(path: str, key: str | int) -> str:
+    """Extend a field path: ``join("shaft", 1) == "shaft[1]"``, ``join("a", "b") == "a.b"``."""
+    if isinstance(key, int):
+        return f"{path}[{key}]"
+    return f"{path}.{key}" if path else str(key)
+
+
+def unknown_key(key: object, allowed) -> str:
+    """Reason for an unknown key: the allowed ones, and the likely intended one."""
+    import difflib
+
+    allowed = sorted(allowed)
+    close = difflib.get_close_matches(str(key), allowed, n=1, cutoff=0.6)
+    hint = f"; did you mean {close[0]!r}?" if close else ""
+    return f"unknown key (allowed: {', '.join(allowed) or 'none'}){hint}"

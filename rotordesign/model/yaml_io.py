@@ -1,0 +1,280 @@
+"""Turn a model YAML file into a validated :class:`RotorModel` (format: docs/yaml.md).
+
+Every problem is one :class:`InputError` ``FILE: field.path: reason``. Files are read by
+:func:`rotordesign.strict_yaml.read_yaml` (duplicate keys are errors, ``1e6`` is a number);
+dotted-path overrides (studies) are applied to the raw mapping before validation.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import re
+from pathlib import Path
+from typing import Any
+
+from rotordesign.errors import InputError, join, unknown_key
+from rotordesign.model.config import (
+    Damping,
+    Material,
+    MeshControl,
+    PointMass,
+    RotorModel,
+    ShaftSection,
+    Support,
+    Unbalance,
+)
+from rotordesign.strict_yaml import read_yaml
+from rotordesign.study.options import convert, from_mapping
+
+__all__ = ["apply_overrides", "load_model", "model_from_mapping", "read_yaml", "split_path"]
+
+
+def load_model(path: str | Path, overrides: dict[str, Any] | None = None) -> RotorModel:
+    """Read a model YAML file (format: docs/yaml.md), apply dotted-path ``overrides``, validate."""
+    data = read_yaml(path)
+    if overrides:
+        data = apply_overrides(data, overrides, str(path), "overrides")
+    return model_from_mapping(data, str(path))
+
+
+# --- overrides ---------------------------------------------------------------------------------
+
+
+def split_path(dotted: str) -> list[str | int]:
+    """Split a field path: ``"shaft[1].outer_radius"`` or ``"shaft.1.outer_radius"`` both give
+    ``["shaft", 1, "outer_radius"]``."""
+    parts: list[str | int] = []
+    for part in re.sub(r"\[(\d+)\]", r".\1", dotted).split("."):
+        if part == "":
+            raise ValueError(f"empty component in field path {dotted!r}")
+        parts.append(int(part) if part.isdigit() else part)
+    return parts
+
+
+def apply_overrides(data: Any, overrides: dict[str, Any], file: str, where: str) -> Any:
+    """Return a deep copy of ``data`` with each ``dotted.path: value`` set.
+
+    Every key on the way must exist except the last (so a new ``sfd:`` can be added to a support
+    but a misspelt support name is an error). ``file``/``where`` name the source for messages.
+    """
+    data = copy.deepcopy(data) if data is not None else {}
+    for dotted, value in overrides.items():
+        label = join(where, str(dotted))
+        try:
+            keys = split_path(str(dotted))
+        except ValueError as e:
+            raise InputError(file, label, str(e)) from None
+        target = data
+        for depth, key in enumerate(keys):
+            last = depth == len(keys) - 1
+            if isinstance(target, list) and isinstance(key, int):
+                if not 0 <= key < len(target):
+                    raise InputError(file, label, f"index {key} out of range (have {len(target)})")
+            elif isinstance(target, dict):
+                if not last and key not in target:
+                    have = ", ".join(map(str, target)) or "nothing"
+                    raise InputError(file, label, f"no key {key!r} here (have: {have})")
+            else:
+                done = ".".join(map(str, keys[:depth])) or "the top level"
+                raise InputError(file, label, f"{done} is not a mapping or list")
+            if last:
+                target[key] = copy.deepcopy(value)
+            else:
+                target = target[key]
+    return data
+
+
+# --- the model mapping -------------------------------------------------------------------------
+
+_TOP = {"name", "description", "material", "shaft", "mesh", "masses", "supports", "unbalance"}
+_TOP |= {"damping"}
+
+
+def model_from_mapping(data: Any, source: str) -> RotorModel:
+    """Validate a model mapping (as read from YAML) and build the :class:`RotorModel`."""
+    f = source
+    if not isinstance(data, dict):
+        raise InputError(f, "", "a model file must be a mapping (name:, shaft:, supports:, ...)")
+    for key in data:
+        if key not in _TOP:
+            raise InputError(f, str(key), unknown_key(key, _TOP))
+    for key in ("name", "shaft", "supports"):
+        if key not in data:
+            raise InputError(f, key, "missing (required field)")
+    name = convert(data["name"], str, f, "name")
+    description = convert(data.get("description", ""), str, f, "description")
+    default = _material(data.get("material"), f, "material") if "material" in data else None
+    sections = _sections(data["shaft"], default, f)
+    mesh = from_mapping(MeshControl, data.get("mesh"), f, "mesh")
+    _positive(mesh.max_element_length, f, "mesh.max_element_length")
+    _nonnegative(mesh.merge_tolerance, f, "mesh.merge_tolerance")
+    length = sum(s.length for s in sections)
+    masses = tuple(_named(PointMass, data.get("masses"), f, "masses"))
+    supports = tuple(_named(Support, data.get("supports"), f, "supports"))
+    for m in masses:
+        p = join("masses", m.name)
+        _positive(m.m, f, join(p, "m"))
+        _nonnegative(m.J_d, f, join(p, "J_d"))
+        _nonnegative(m.J_p, f, join(p, "J_p"))
+        _inside(m.position, length, f, join(p, "position"))
+    if not supports:
+        raise InputError(f, "supports", "at least one support is needed")
+    for s in supports:
+        _check_support(s, length, f, join("supports", s.name))
+        if s.name in {m.name for m in masses}:  # outputs name locations; keep names unique
+            raise InputError(f, join("supports", s.name), "duplicate name: a mass has it too")
+    unbalances = tuple(_unbalances(data.get("unbalance"), masses, length, f))
+    return RotorModel(
+        name=name,
+        sections=tuple(sections),
+        supports=supports,
+        masses=masses,
+        unbalances=unbalances,
+        damping=_damping(data.get("damping"), f),
+        mesh=mesh,
+        description=description,
+        source=source,
+    )
+
+
+def _material(value: Any, f: str, path: str) -> Material:
+    material = from_mapping(Material, value, f, path)
+    _positive(material.E, f, join(path, "E"))
+    _positive(material.rho, f, join(path, "rho"))
+    return material
+
+
+def _sections(value: Any, default: Material | None, f: str) -> list[ShaftSection]:
+    if not isinstance(value, list) or not value:
+        raise InputError(f, "shaft", "expected a non-empty list of sections {length, outer_radius}")
+    sections = []
+    for i, item in enumerate(value):
+        p = join("shaft", i)
+        if isinstance(item, dict) and "material" in item:
+            material = _material(item["material"], f, join(p, "material"))
+        elif default is not None:
+            material = default
+        else:
+            raise InputError(f, join(p, "material"), "missing (and no top-level material)")
+        rest = (
+            {k: v for k, v in item.items() if k != "material"} if isinstance(item, dict) else item
+        )
+        section = from_mapping(ShaftSection, rest, f, p, fixed={"material": material})
+        _positive(section.length, f, join(p, "length"))
+        _positive(section.outer_radius, f, join(p, "outer_radius"))
+        _nonnegative(section.inner_radius, f, join(p, "inner_radius"))
+        if section.inner_radius >= section.outer_radius:
+            raise InputError(
+                f,
+                join(p, "inner_radius"),
+                f"must be less than outer_radius ({section.inner_radius:g} ≥ "
+                f"{section.outer_radius:g} m)",
+            )
+        sections.append(section)
+    return sections
+
+
+def _named(cls: type, value: Any, f: str, path: str) -> list:
+    """Items given as ``name: {fields}``; the mapping key becomes the item's name."""
+    if value is None:
+        return []
+    if not isinstance(value, dict):
+        raise InputError(
+            f, path, f"expected a mapping name → {{fields}}, got {type(value).__name__}"
+        )
+    return [
+        from_mapping(cls, v, f, join(path, str(k)), fixed={"name": str(k)})
+        for k, v in value.items()
+    ]
+
+
+def _check_support(s: Support, length: float, f: str, p: str) -> None:
+    _inside(s.position, length, f, join(p, "position"))
+    _nonnegative(s.k_b, f, join(p, "k_b"), "a negative stiffness")
+    _nonnegative(s.k_bnl, f, join(p, "k_bnl"), "a negative (softening) cubic stiffness")
+    _nonnegative(s.c_b, f, join(p, "c_b"), "a negative damping")
+    if s.sfd is not None:
+        for field in ("mu", "R", "L", "C"):
+            _positive(getattr(s.sfd, field), f, join(join(p, "sfd"), field))
+
+
+def _unbalances(value: Any, masses, length: float, f: str) -> list[Unbalance]:
+    if value is None:
+        return []
+    if not isinstance(value, dict):
+        raise InputError(f, "unbalance", "expected a mapping name → {at | position, me, phase_deg}")
+    by_name = {m.name: m for m in masses}
+    result = []
+    for key, item in value.items():
+        p = join("unbalance", str(key))
+        if not isinstance(item, dict):
+            raise InputError(f, p, "expected a mapping {at | position, me, phase_deg}")
+        allowed = {"at", "position", "me", "phase_deg"}
+        for k in item:
+            if k not in allowed:
+                raise InputError(f, join(p, str(k)), unknown_key(k, allowed))
+        if ("at" in item) == ("position" in item):
+            raise InputError(f, p, "give exactly one of `at: <mass name>` or `position: <m>`")
+        if "at" in item:
+            at = convert(item["at"], str, f, join(p, "at"))
+            if at not in by_name:
+                raise InputError(
+                    f, join(p, "at"), f"no mass named {at!r} (have: {', '.join(by_name) or 'none'})"
+                )
+            position = by_name[at].position
+        else:
+            position = convert(item["position"], float, f, join(p, "position"))
+            _inside(position, length, f, join(p, "position"))
+        if "me" not in item:
+            raise InputError(f, join(p, "me"), "missing (required field)")
+        me = convert(item["me"], float, f, join(p, "me"))
+        _nonnegative(me, f, join(p, "me"))
+        phase = convert(item.get("phase_deg", 0.0), float, f, join(p, "phase_deg"))
+        result.append(Unbalance(str(key), position, me, math.radians(phase)))
+    return result
+
+
+def _damping(value: Any, f: str) -> Damping:
+    if value is None or value == "none":
+        return Damping()
+    kinds = {"rayleigh": ("alpha", "beta"), "modal": ("zeta",)}
+    if not isinstance(value, dict) or len(value) != 1:
+        raise InputError(
+            f, "damping", "expected {rayleigh: {alpha, beta}}, {modal: {zeta}} or none"
+        )
+    ((kind, params),) = value.items()
+    if kind not in kinds:
+        raise InputError(
+            f, join("damping", str(kind)), "unknown damping kind (use rayleigh or modal)"
+        )
+    p = join("damping", kind)
+    if not isinstance(params, dict):
+        raise InputError(f, p, f"expected a mapping of {', '.join(kinds[kind])}")
+    for k in params:
+        if k not in kinds[kind]:
+            raise InputError(f, join(p, str(k)), unknown_key(k, kinds[kind]))
+    values = {}
+    for k in kinds[kind]:
+        if k not in params:
+            raise InputError(f, join(p, k), "missing (required field)")
+        values[k] = convert(params[k], float, f, join(p, k))
+        _nonnegative(values[k], f, join(p, k))
+    if kind == "modal" and values["zeta"] >= 1.0:
+        raise InputError(f, join(p, "zeta"), f"must be < 1 (got {values['zeta']:g})")
+    return Damping(kind=kind, **values)
+
+
+def _positive(value: float, f: str, path: str) -> None:
+    if not value > 0:
+        raise InputError(f, path, f"must be > 0 (got {value:g})")
+
+
+def _nonnegative(value: float, f: str, path: str, what: str = "a negative value") -> None:
+    if value < 0:
+        raise InputError(f, path, f"must be ≥ 0 (got {value:g}: {what} is not allowed)")
+
+
+def _inside(x: float, length: float, f: str, path: str) -> None:
+    if not 0.0 <= x <= length:
+        raise InputError(f, path, f"{x:g} m is outside the shaft (0 … {length:g} m)")

@@ -1,0 +1,290 @@
+"""Run a study's cases: resumable, parallel, and losing no finished case when killed.
+
+Layout under ``<out_root>/<study>/``: ``cases/<case_id>/`` (the analysis' CSV/figures plus
+``case.json``), ``manifest.json``, and whatever the analysis' ``combine`` draws. Each case is
+written into ``cases/.tmp-*`` and moved into place with one ``os.replace``, so a case directory
+either holds a complete result or does not exist; a rerun skips cases whose ``case.json`` says
+``done`` with the same inputs (fingerprint) and retries failed ones.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import signal
+import time
+import traceback
+import uuid
+from collections.abc import Callable, Iterator
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+from typing import Any
+
+from rotordesign.model.config import RotorModel
+from rotordesign.study.manifest import to_json, write_json, write_manifest
+from rotordesign.study.schema import Case, Study, options_dict, resolve_analysis
+
+
+@dataclass(frozen=True)
+class CaseOutcome:
+    case_id: str
+    values: dict[str, Any]
+    status: str  # "done" | "skipped" (done by an earlier run) | "failed"
+    reason: str = ""
+    time_s: float = 0.0
+
+
+@dataclass(frozen=True)
+class StudyReport:
+    study: str
+    out_dir: Path
+    outcomes: tuple[CaseOutcome, ...]
+    time_s: float
+    combine_error: str = ""
+    interrupted: bool = False
+
+    def count(self, status: str) -> int:
+        return sum(o.status == status for o in self.outcomes)
+
+    @property
+    def ok(self) -> bool:
+        return not self.interrupted and not self.combine_error and self.count("failed") == 0
+
+
+@dataclass(frozen=True)
+class _Task:
+    """Everything a worker process needs for one case (picklable)."""
+
+    analysis_type: str
+    options: Any
+    case_id: str
+    values: dict[str, Any]
+    model: RotorModel
+    cases_dir: Path
+    figures: bool
+    nodes: tuple[str, ...]
+    fingerprint: str
+
+
+def fingerprint(study: Study, case: Case) -> str:
+    """Hash of what determines a case's result: analysis, options, the case's model."""
+    data = {
+        "analysis": study.analysis_type,
+        "options": options_dict(case.options),
+        "model": asdict(replace(case.model, source="")),
+    }
+    return hashlib.sha256(json.dumps(data, sort_keys=True, default=repr).encode()).hexdigest()
+
+
+def run_study(
+    study: Study,
+    out_root: str | Path = "results",
+    jobs: int | None = None,
+    figures: bool = True,
+    scheduler: str | None = None,
+    echo: Callable[[str], None] = print,
+) -> StudyReport:
+    """Run every unfinished case of ``study``; return what happened to each.
+
+    ``jobs``: worker processes (default: one per CPU, serial when one case is left);
+    ``scheduler``: address of a Dask distributed scheduler (needs ``dask[distributed]`` and a
+    file system shared with the workers). ``figures=False`` overrides the study's outputs.
+    """
+    start = time.perf_counter()
+    started = time.strftime("%Y-%m-%dT%H:%M:%S%z")
+    out_dir = Path(out_root) / study.name
+    cases_dir = (out_dir / "cases").resolve()  # absolute: workers may run elsewhere (Dask)
+    cases_dir.mkdir(parents=True, exist_ok=True)
+    _remove_temporaries(cases_dir)
+    done: dict[str, CaseOutcome] = {}
+    tasks: list[_Task] = []
+    for case in study.cases:
+        fp = fingerprint(study, case)
+        record = read_case(cases_dir / case.case_id)
+        if record and record.get("status") == "done" and record.get("fingerprint") == fp:
+            done[case.case_id] = CaseOutcome(case.case_id, case.values, "skipped", "", 0.0)
+            echo(f"{study.name} {case.case_id}: skipped (finished earlier)")
+            continue
+        tasks.append(
+            _Task(
+                study.analysis_type,
+                case.options,
+                case.case_id,
+                case.values,
+                case.model,
+                cases_dir,
+                figures and study.outputs.figures,
+                study.outputs.nodes,
+                fp,
+            )
+        )
+    interrupted, executor, results = False, "serial", iter(())
+    try:
+        if scheduler:
+            executor, results = "dask", _dask(tasks, scheduler)
+        elif len(tasks) > 1 and (jobs or os.cpu_count() or 1) > 1:
+            n = min(jobs or os.cpu_count() or 1, len(tasks))
+            executor, results = f"processes({n})", _processes(tasks, n)
+        else:
+            results = map(run_case, tasks)
+        for i, outcome in enumerate(results, 1):
+            done[outcome.case_id] = outcome
+            tail = f": {outcome.reason}" if outcome.reason else ""
+            echo(
+                f"{study.name} [{i}/{len(tasks)}] {outcome.case_id}: {outcome.status} "
+                f"in {outcome.time_s:.2f} s{tail}"
+            )
+    except KeyboardInterrupt:
+        interrupted = True
+        if hasattr(results, "close"):  # Ctrl-C outside the generator: still stop the workers
+            results.close()
+        _remove_temporaries(cases_dir)
+        echo(f"{study.name}: interrupted; {len(done)} finished cases are kept, rerun to resume")
+    outcomes = tuple(done[c.case_id] for c in study.cases if c.case_id in done)
+    combined, combine_error = _combine(study, cases_dir, out_dir) if not interrupted else ({}, "")
+    report = StudyReport(
+        study.name, out_dir, outcomes, time.perf_counter() - start, combine_error, interrupted
+    )
+    write_manifest(study, report, out_dir, started, executor, combined)
+    if interrupted:
+        raise KeyboardInterrupt
+    return report
+
+
+def run_case(task: _Task) -> CaseOutcome:
+    """Run one case in a temporary directory, then move it into ``cases/<case_id>``."""
+    from rotordesign.analyses.base import AnalysisContext
+
+    tmp = task.cases_dir / f".tmp-{task.case_id}-{os.getpid()}-{uuid.uuid4().hex[:8]}"
+    tmp.mkdir(parents=True)
+    t0, status, reason, summary, tb = time.perf_counter(), "done", "", None, ""
+    try:
+        module = resolve_analysis(task.analysis_type)
+        ctx = AnalysisContext(
+            model=task.model,
+            out_dir=tmp,
+            progress=lambda msg: print(f"  [{task.case_id}] {msg}", flush=True),
+            figures=task.figures,
+            nodes=task.nodes,
+        )
+        summary = json.loads(json.dumps(module.run(ctx, task.options), default=to_json))
+    except Exception as e:  # a failed case is recorded, and the study goes on
+        status, reason, tb = "failed", f"{type(e).__name__}: {e}", traceback.format_exc()
+    elapsed = time.perf_counter() - t0
+    record = {
+        "case_id": task.case_id,
+        "values": task.values,
+        "status": status,
+        "reason": reason,
+        "summary": summary,
+        "time_s": elapsed,
+        "finished": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+        "fingerprint": task.fingerprint,
+        "traceback": tb,
+    }
+    write_json(tmp / "case.json", record)
+    final = task.cases_dir / task.case_id
+    if final.exists():  # an earlier failed or stale result
+        shutil.rmtree(final)
+    os.replace(tmp, final)
+    _fsync_dir(task.cases_dir)
+    return CaseOutcome(task.case_id, task.values, status, reason, elapsed)
+
+
+def read_case(case_dir: Path) -> dict[str, Any] | None:
+    try:
+        return json.loads((case_dir / "case.json").read_text())
+    except (OSError, ValueError):
+        return None
+
+
+def _combine(study: Study, cases_dir: Path, out_dir: Path) -> tuple[dict, str]:
+    module = resolve_analysis(study.analysis_type, str(study.source))
+    if not hasattr(module, "combine"):
+        return {}, ""
+    finished = []
+    for case in study.cases:
+        record = read_case(cases_dir / case.case_id)
+        if record and record.get("status") == "done":
+            finished.append((case.values, record["summary"], cases_dir / case.case_id))
+    try:
+        return json.loads(json.dumps(module.combine(finished, out_dir), default=to_json)), ""
+    except Exception as e:
+        return {}, f"combine: {type(e).__name__}: {e}"
+
+
+def _processes(tasks: list[_Task], n: int) -> Iterator[CaseOutcome]:
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures.process import BrokenProcessPool
+
+    # spawn: no fork of a process holding BLAS/CasADi threads; workers ignore SIGINT so that
+    # Ctrl-C reaches only this process, which then stops them.
+    pool = ProcessPoolExecutor(n, multiprocessing.get_context("spawn"), initializer=_ignore_sigint)
+    try:
+        futures = {pool.submit(run_case, t): t for t in tasks}
+        for future in as_completed(futures):
+            try:
+                yield future.result()
+            except BrokenProcessPool as e:  # a worker died (segfault, out of memory): record it
+                t = futures[future]
+                yield CaseOutcome(t.case_id, t.values, "failed", f"worker process died: {e}")
+    except BaseException:
+        for process in list((pool._processes or {}).values()):  # no public way to stop them
+            process.terminate()
+        raise
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _dask(tasks: list[_Task], scheduler: str) -> Iterator[CaseOutcome]:
+    from rotordesign.errors import InputError
+
+    try:
+        from dask.distributed import Client, as_completed
+    except ImportError:
+        raise InputError(
+            "--scheduler", scheduler, "needs dask.distributed: pip install 'dask[distributed]'"
+        ) from None
+
+    def results() -> Iterator[CaseOutcome]:
+        with Client(scheduler) as client:
+            for future in as_completed(client.map(run_case, tasks, pure=False)):
+                yield future.result()
+
+    return results()
+
+
+def _ignore_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _remove_temporaries(cases_dir: Path) -> None:
+    for tmp in cases_dir.glob(".tmp-*"):
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _fsync_dir(path: Path) -> None:
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def format_report(report: StudyReport) -> str:
+    """The summary table printed at the end of ``rotordesign run``."""
+    head = (
+        f"study {report.study}: {len(report.outcomes)} cases - {report.count('done')} done, "
+        f"{report.count('skipped')} skipped, {report.count('failed')} failed "
+        f"in {report.time_s:.1f} s -> {report.out_dir}"
+    )
+    width = max([len(o.case_id) for o in report.outcomes] + [4])
+    lines = [head, f"  {'case':<{width}}  {'status':<8} {'time [s]':>8}  reason"]
+    for o in report.outcomes:
+        lines.append(f"  {o.case_id:<{width}}  {o.status:<8} {o.time_s:8.2f}  {o.reason}")
+    if report.combine_error:
+        lines.append(f"  {report.combine_error}")
+    return "\n".join(lines)

@@ -1,0 +1,259 @@
+"""Study files: read, validate, and expand the parameter grid into cases (format: docs/yaml.md).
+
+A study names a model file, dotted-path ``overrides`` into its mapping, a ``grid`` (``product``
+and/or ``zip`` of value lists) and one ``analysis``. Overrides and grid values are applied to the
+raw model mapping *before* validation, so a bad value is reported at the field it lands on.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import importlib
+import itertools
+import json
+import os
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from types import ModuleType
+from typing import Any
+
+from rotordesign.errors import InputError, join, unknown_key
+from rotordesign.model.config import RotorModel
+from rotordesign.model.yaml_io import apply_overrides, model_from_mapping, read_yaml, split_path
+from rotordesign.study.options import convert, from_mapping
+
+_TOP = ("study", "description", "model", "overrides", "grid", "analysis", "outputs")
+_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
+ANALYSIS_PREFIX = "analysis."  # grid paths starting so set analysis options, not model fields
+PYTHON_PREFIX = "python:"  # `type: python:my.module` runs any module with Options and run()
+
+
+@dataclass(frozen=True)
+class Outputs:
+    nodes: tuple[str, ...] = ()  # support or mass names to report (empty: every support)
+    figures: bool = True
+
+
+@dataclass(frozen=True)
+class Case:
+    case_id: str  # deterministic and filesystem-safe, made from the grid values
+    values: dict[str, Any]  # grid path → value of this case (empty for a study without grid)
+    model: RotorModel
+    options: Any  # the analysis Options of this case (grid paths `analysis.<field>` change it)
+
+
+@dataclass(frozen=True)
+class Study:
+    name: str
+    source: Path  # the study file
+    description: str
+    model_path: Path
+    model_data: dict[str, Any]  # the model mapping after overrides (before the grid)
+    model: RotorModel  # the model after overrides (before the grid)
+    analysis_type: str
+    options: Any  # the analysis module's Options instance
+    outputs: Outputs
+    cases: tuple[Case, ...]
+    raw: dict[str, Any]  # the study mapping as read, for the manifest
+
+
+def is_study_mapping(data: Any) -> bool:
+    return isinstance(data, dict) and ("study" in data or "analysis" in data)
+
+
+def resolve_analysis(kind: str, file: str = "", path: str = "analysis.type") -> ModuleType:
+    """The analysis module for a study's ``analysis.type`` (a registry name or ``python:mod``)."""
+    from rotordesign.analyses import ANALYSES
+
+    name = kind[len(PYTHON_PREFIX) :] if kind.startswith(PYTHON_PREFIX) else ANALYSES.get(kind)
+    if name is None:
+        choices = ", ".join(sorted(ANALYSES))
+        raise InputError(
+            file, path, f"unknown analysis {kind!r} (choose: {choices}, or python:mod)"
+        )
+    try:
+        module = importlib.import_module(name)
+    except ModuleNotFoundError as e:
+        if e.name and name.startswith(e.name):  # the module itself is missing, not a dependency
+            raise InputError(file, path, f"analysis {kind!r} is not available ({e})") from None
+        raise
+    for attr in ("Options", "run"):
+        if not hasattr(module, attr):
+            raise InputError(file, path, f"module {name} has no {attr}; not an analysis")
+    return module
+
+
+def load_study(path: str | Path) -> Study:
+    """Read and validate a study file, build its model for every grid case."""
+    path = Path(path)
+    f = str(path)
+    raw = read_yaml(path)
+    if not isinstance(raw, dict):
+        raise InputError(f, "", "a study file must be a mapping (study:, model:, analysis:, ...)")
+    for key in raw:
+        if key not in _TOP:
+            raise InputError(f, str(key), unknown_key(key, _TOP))
+    for key in ("study", "model", "analysis"):
+        if key not in raw:
+            raise InputError(f, key, "missing (required field)")
+    name = convert(raw["study"], str, f, "study")
+    if not _NAME.match(name):
+        raise InputError(f, "study", f"{name!r}: use letters, digits, '.', '_' or '-' (a folder)")
+    model_path = Path(os.path.normpath(path.parent / convert(raw["model"], str, f, "model")))
+    if not model_path.is_file():
+        raise InputError(f, "model", f"no model file {str(model_path)!r}")
+    overrides = _mapping(raw.get("overrides"), f, "overrides")
+    model_data = apply_overrides(read_yaml(model_path), overrides, f, "overrides")
+    model = _build(model_data, model_path, f, overrides, "")
+    analysis = _mapping(raw["analysis"], f, "analysis")
+    if "type" not in analysis:
+        raise InputError(f, "analysis.type", "missing (required field)")
+    kind = convert(analysis["type"], str, f, "analysis.type")
+    module = resolve_analysis(kind, f)
+    fields = {k: v for k, v in analysis.items() if k != "type"}
+    options = from_mapping(module.Options, fields, f, "analysis")
+    outputs = from_mapping(Outputs, raw.get("outputs"), f, "outputs")
+    names = {s.name for s in model.supports} | {m.name for m in model.masses}
+    for i, node in enumerate(outputs.nodes):
+        if node not in names:
+            have = ", ".join(sorted(names))
+            raise InputError(f, join("outputs.nodes", i), f"no support or mass {node!r} ({have})")
+    zipped = set(_mapping(_mapping(raw.get("grid"), f, "grid").get("zip"), f, "grid.zip"))
+    cases = []
+    for case_id, values in expand_grid(raw.get("grid"), f):
+        on_model = {k: v for k, v in values.items() if not k.startswith(ANALYSIS_PREFIX)}
+        on_options = {k[len(ANALYSIS_PREFIX) :]: v for k, v in values.items() if k not in on_model}
+        case_model = _build(model_data, model_path, f, on_model, case_id, overrides, zipped)
+        case_options = _case_options(module, fields, on_options, f, case_id)
+        cases.append(Case(case_id, values, case_model, case_options))
+    return Study(
+        name=name,
+        source=path,
+        description=convert(raw.get("description", ""), str, f, "description"),
+        model_path=model_path,
+        model_data=model_data,
+        model=model,
+        analysis_type=kind,
+        options=options,
+        outputs=outputs,
+        cases=tuple(cases),
+        raw=raw,
+    )
+
+
+def expand_grid(grid: Any, file: str) -> list[tuple[str, dict[str, Any]]]:
+    """(case id, values) of every case: the product of ``product`` lists × the rows of ``zip``."""
+    grid = _mapping(grid, file, "grid")
+    for key in grid:
+        if key not in ("product", "zip"):
+            raise InputError(file, join("grid", str(key)), unknown_key(key, ("product", "zip")))
+    product = _lists(grid.get("product"), file, "grid.product")
+    zipped = _lists(grid.get("zip"), file, "grid.zip")
+    lengths = {k: len(v) for k, v in zipped.items()}
+    if len(set(lengths.values())) > 1:
+        raise InputError(file, "grid.zip", f"lists must have equal lengths, got {lengths}")
+    for key in set(product) & set(zipped):
+        raise InputError(file, join("grid.zip", key), "also in grid.product; give it once")
+    n_zip = next(iter(lengths.values()), 1)
+    rows = [{k: v[i] for k, v in zipped.items()} for i in range(n_zip)]
+    cases, seen = [], {}
+    for combo in itertools.product(*product.values()):
+        for row in rows:
+            values = dict(zip(product, combo, strict=True)) | row
+            case_id = case_id_of(values)
+            if case_id in seen:
+                raise InputError(file, "grid", f"two cases have the same values {values}")
+            seen[case_id] = values
+            cases.append((case_id, values))
+    return cases
+
+
+def case_id_of(values: dict[str, Any]) -> str:
+    """``{supports.s1.sfd.C: 5.45e-5}`` → ``C=5.45e-05``: the shortest unique path suffixes.
+
+    Values are written with 12 significant digits; values closer than that give one id and are
+    reported as duplicate cases by :func:`expand_grid`.
+    """
+    if not values:
+        return "base"
+    paths = [[str(p) for p in split_path(k)] for k in values]
+    labels = []
+    for parts in paths:
+        n = 1
+        while any(o is not parts and o[-n:] == parts[-n:] for o in paths) and n < len(parts):
+            n += 1
+        labels.append(".".join(parts[-n:]))
+    text = "__".join(f"{lab}={_fmt(v)}" for lab, v in zip(labels, values.values(), strict=True))
+    text = re.sub(r"[^A-Za-z0-9.=+_-]", "-", text)
+    if len(text) > 120:  # keep paths short; the hash keeps it unique and deterministic
+        digest = hashlib.sha1(json.dumps(values, sort_keys=True, default=repr).encode()).hexdigest()
+        text = text[:100] + "~" + digest[:10]
+    return text
+
+
+def _fmt(value: Any) -> str:
+    if isinstance(value, list | tuple):
+        return ",".join(_fmt(v) for v in value)
+    if isinstance(value, dict):
+        return ",".join(f"{k}-{_fmt(v)}" for k, v in value.items())
+    return f"{value:.12g}" if isinstance(value, float) else str(value)
+
+
+def _build(
+    data, model_path: Path, study_file: str, values, case_id, base=(), zipped=()
+) -> RotorModel:
+    """Apply ``values`` and validate; a model error says which study setting caused it."""
+    for key, value in values.items():
+        where = "overrides" if not case_id else "grid.zip" if key in zipped else "grid.product"
+        data = apply_overrides(data, {key: value}, study_file, where)
+    try:
+        return model_from_mapping(data, str(model_path))
+    except InputError as e:
+        try:
+            err = split_path(e.path) if e.path else []
+        except ValueError:
+            raise e from None
+        for key in list(values) + list(base):
+            k = split_path(key)
+            if k[: len(err)] == err or err[: len(k)] == k:
+                how = f"grid case {case_id}" if key in values and case_id else "overrides"
+                raise InputError(
+                    e.file, e.path, f"{e.reason} (set by {study_file}: {how})"
+                ) from None
+        raise
+
+
+def _case_options(module: ModuleType, fields: dict, values: dict, file: str, case_id: str) -> Any:
+    if "type" in values:
+        raise InputError(file, "grid", "analysis.type cannot vary; write one study per analysis")
+    data = apply_overrides(fields, values, file, "grid.analysis")
+    try:
+        return from_mapping(module.Options, data, file, "analysis")
+    except InputError as e:
+        raise InputError(e.file, e.path, f"{e.reason} (grid case {case_id})") from None
+
+
+def _mapping(value: Any, file: str, path: str) -> dict[str, Any]:
+    if value is None:
+        return {}
+    if not isinstance(value, dict):
+        raise InputError(file, path, f"expected a mapping, got {type(value).__name__}")
+    return value
+
+
+def _lists(value: Any, file: str, path: str) -> dict[str, list]:
+    lists = _mapping(value, file, path)
+    for key, values in lists.items():
+        if not isinstance(values, list) or not values:
+            raise InputError(file, join(path, str(key)), "expected a non-empty list of values")
+        try:
+            split_path(str(key))
+        except ValueError as e:
+            raise InputError(file, join(path, str(key)), str(e)) from None
+    return {str(k): v for k, v in lists.items()}
+
+
+def options_dict(options: Any) -> dict[str, Any]:
+    return dataclasses.asdict(options) if dataclasses.is_dataclass(options) else dict(options)

@@ -1,0 +1,3 @@
+name: bad
+material: {E: 2.1e11, rho: 7850}
+supports: {s1: {position: 0.0, k_b: 1.0e6}}

@@ -1,0 +1,5 @@
+study: bad_study
+model: ../good/small_rotor.yaml
+grid:
+  cartesian: {supports.left.k_b: [1.0e6]}
+analysis: {type: python:_fake_analysis}

@@ -1,0 +1,2 @@
+study: bad_study
+analysis: {type: python:_fake_analysis}

@@ -1,0 +1,3 @@
+study: bad_study
+model: no_such_model.yaml
+analysis: {type: python:_fake_analysis}

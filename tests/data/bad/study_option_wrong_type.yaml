@@ -1,0 +1,3 @@
+study: bad_study
+model: ../good/small_rotor.yaml
+analysis: {type: python:_fake_analysis, speeds_rpm: fast}

@@ -1,0 +1,157 @@
+"""The ``rotordesign`` command line: exit codes, messages, summaries and JSON output.
+
+References: hand counts for ``check`` (small_rotor.yaml: sections of 0.25 m at ≤ 0.05 m elements
+→ 11 nodes, 44 DOFs; shaft mass π r² L ρ), the analytic pinned–pinned Euler–Bernoulli frequency
+for ``modal`` (f₁ = π/(2L²) √(EI/ρA) = 81.25 Hz), and the Python API for ``--json``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from rotordesign.cli import main
+
+TESTS = Path(__file__).parent
+GOOD, BAD = TESTS / "data" / "good", TESTS / "data" / "bad"
+ENV = dict(os.environ, PYTHONPATH=os.pathsep.join([str(TESTS), str(TESTS.parent)]))
+
+
+def cli(*args: str) -> subprocess.CompletedProcess:
+    cmd = [sys.executable, "-m", "rotordesign.cli", *args]
+    return subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=120)
+
+
+@pytest.fixture(autouse=True)
+def _fake_analysis_importable(monkeypatch):
+    monkeypatch.syspath_prepend(str(TESTS))
+
+
+def test_help_and_version_import_nothing_heavy():
+    """--help is fast because nothing numeric is imported before a command runs."""
+    code = (
+        "import sys, contextlib, io\n"
+        "from rotordesign import cli\n"
+        "with contextlib.suppress(SystemExit), contextlib.redirect_stdout(io.StringIO()):\n"
+        "    cli.main(['--help'])\n"
+        "print(sorted(m for m in ('numpy', 'scipy', 'casadi', 'matplotlib', 'yaml')"
+        " if m in sys.modules))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=ENV)
+    assert done.stdout.strip() == "[]", done.stderr
+    help_run = cli("--help")
+    assert help_run.returncode == 0 and "check" in help_run.stdout and "run" in help_run.stdout
+    assert cli("--version").stdout.strip() == "rotordesign 0.1.0"
+
+
+@pytest.mark.parametrize("name", sorted(p.stem for p in BAD.glob("*.yaml")))
+def test_bad_files_exit_2_with_one_line(name, capsys):
+    file = str(BAD / f"{name}.yaml")
+    assert main(["check", file]) == 2
+    out, err = capsys.readouterr()
+    assert err.startswith("error: ") and err.count("\n") == 1 and ": " in err
+    assert out == ""
+
+
+def test_bad_file_in_a_real_process_has_no_traceback():
+    file = BAD / "support_outside.yaml"
+    for command in (["check"], ["modal"], ["run", "--out", "/nonexistent/never"]):
+        done = cli(*command, str(file))
+        want = f"error: {file}: supports.s2.position: 1.2 m is outside"
+        if command[0] == "run":
+            want = f"error: {file}: not a study file"
+        assert done.returncode == 2 and done.stderr.startswith(want), done.stderr
+        assert "Traceback" not in done.stderr
+    done = cli("run", str(BAD / "study_grid_bad_value.yaml"), "--out", "/nonexistent/never")
+    assert done.returncode == 2 and "grid case k_b=-2000000" in done.stderr
+
+
+def test_check_model_summary(capsys):
+    assert main(["check", str(GOOD / "small_rotor.yaml")]) == 0
+    out = capsys.readouterr().out
+    shaft = math.pi * 7850 * 0.25 * (0.01**2 + 0.01**2 - 0.002**2)
+    assert "nodes:     11   DOFs: 44" in out
+    assert "masses:    1 (12.3 kg)" in out and "supports:  2" in out
+    assert f"total mass: {shaft + 12.3:.4g} kg" in out
+
+
+def test_check_study_summary(capsys):
+    assert main(["check", str(GOOD / "fake_study.yaml")]) == 0
+    out = capsys.readouterr().out
+    assert "fake_grid (6 cases), analysis python:_fake_analysis" in out
+    assert "case left.k_b=1000000__right.k_b=1000000__m=10" in out
+
+
+def test_modal_pinned_shaft_matches_euler_bernoulli(capsys):
+    """Rigid-ish supports (1e13 N/m) at the ends of a uniform shaft: a pinned–pinned beam."""
+    from rotordesign.analyses.modal import critical_speeds, natural_frequencies
+    from rotordesign.model.yaml_io import load_model
+
+    assert main(["modal", str(GOOD / "pinned_shaft.yaml"), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    f1 = math.pi / 2 * math.sqrt(2.1e11 * 0.02**2 / (4 * 7850))  # L = 1 m
+    first = out["natural_frequencies"][:2]
+    assert {m["whirl"] for m in first} == {"forward", "backward"}  # the doubled pair at Ω = 0
+    for mode in first:
+        assert mode["hz"] == pytest.approx(f1, rel=2e-3)  # rotary inertia lowers it ≈ 0.06 %
+        assert mode["rpm"] == pytest.approx(60 * mode["hz"])
+    (crit,) = out["critical_speeds"]  # only the first is below 10000 rpm
+    assert crit["whirl"] == "forward" and crit["rpm"] == pytest.approx(60 * f1, rel=2e-3)
+    model = load_model(GOOD / "pinned_shaft.yaml")
+    api = natural_frequencies(model, 0.0)
+    assert [m["hz"] for m in out["natural_frequencies"]] == [m.hz for m in api]
+    assert crit["hz"] == critical_speeds(model, (0.0, 10000.0), n=3)[0].hz
+
+
+def test_modal_table_and_speed(capsys):
+    assert main(["modal", str(GOOD / "small_rotor.yaml"), "--speed", "3000", "--modes", "4"]) == 0
+    out = capsys.readouterr().out
+    assert "natural frequencies at 3000 rpm" in out and "forward critical speeds" in out
+    assert len([line for line in out.splitlines() if "ward" in line]) >= 4
+
+
+def test_run_command_summary_and_exit_codes(tmp_path):
+    study = tmp_path / "s.yaml"
+    (tmp_path / "small_rotor.yaml").write_text((GOOD / "small_rotor.yaml").read_text())
+    study.write_text(
+        "study: cli_run\nmodel: small_rotor.yaml\n"
+        "grid: {product: {supports.left.k_b: [1.0e6, 9.0e6]}}\n"
+        "analysis: {type: 'python:_fake_analysis', fail_above_kb: 5.0e6}\n"
+    )
+    done = cli("run", str(study), "--out", str(tmp_path / "r"), "--jobs", "1", "--no-figures")
+    assert done.returncode == 1, done.stderr  # one case failed
+    assert "2 cases - 1 done, 0 skipped, 1 failed" in done.stdout
+    assert "RuntimeError: k_b sum 1e+07 above 5e+06" in done.stdout
+    missing = cli("run", str(study), "--scheduler", "tcp://127.0.0.1:1", "--out", str(tmp_path))
+    assert missing.returncode == 2 and "needs dask.distributed" in missing.stderr
+
+
+def test_model_validity_error_exits_1_without_traceback(monkeypatch, capsys):
+    """A solver-side failure (here ε ≥ 1 raised by the modal code) is a message and exit 1."""
+    import rotordesign.analyses.modal as modal
+    from rotordesign.system import ModelValidityError
+
+    def fail(*_args, **_kw):
+        raise ModelValidityError("support1 SFD", "ε", 1.02, 1.0, "at 3000 rpm")
+
+    monkeypatch.setattr(modal, "natural_frequencies", fail)
+    assert main(["modal", str(GOOD / "small_rotor.yaml")]) == 1
+    err = capsys.readouterr().err
+    assert (
+        err.startswith("error: ModelValidityError: support1 SFD: ε = 1.02") and "at 3000 rpm" in err
+    )
+
+
+def test_a_bug_keeps_its_traceback(monkeypatch):
+    """Only input and solver errors are turned into messages; a TypeError is a bug to see."""
+    import rotordesign.analyses.modal as modal
+
+    monkeypatch.setattr(modal, "natural_frequencies", lambda *a, **k: None + 1)
+    with pytest.raises(TypeError):
+        main(["modal", str(GOOD / "small_rotor.yaml")])

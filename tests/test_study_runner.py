@@ -1,0 +1,210 @@
+"""The study runner: every case written once and atomically, reruns skip finished cases, a killed
+run loses no finished case, parallel equals serial, failures are recorded and do not stop a study.
+
+Reference: tests/_fake_analysis.py, whose summary is the closed form deflection = g Σm / Σk_b,
+so each case's result is known exactly; "identical" compares the JSON and CSV files byte for byte.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from rotordesign.errors import InputError
+from rotordesign.study.runner import format_report, run_study
+from rotordesign.study.schema import load_study
+
+TESTS = Path(__file__).parent
+GOOD = TESTS / "data" / "good"
+G = 9.81
+
+
+@pytest.fixture(autouse=True)
+def _fake_analysis_importable(monkeypatch):
+    monkeypatch.syspath_prepend(str(TESTS))
+
+
+def write_study(tmp_path: Path, analysis: str = "", n: int = 6) -> Path:
+    """A study of n cases over the left support stiffness, next to a copy of small_rotor.yaml."""
+    (tmp_path / "small_rotor.yaml").write_text((GOOD / "small_rotor.yaml").read_text())
+    values = ", ".join(f"{(i + 1) * 1e6:.1f}" for i in range(n))
+    text = (
+        "study: kb\nmodel: small_rotor.yaml\n"
+        f"grid: {{product: {{supports.left.k_b: [{values}]}}}}\n"
+        f"analysis: {{type: 'python:_fake_analysis'{analysis}}}\n"
+    )
+    (tmp_path / "study.yaml").write_text(text)
+    return tmp_path / "study.yaml"
+
+
+def case_records(out: Path) -> dict[str, dict]:
+    return {
+        p.parent.name: json.loads(p.read_text()) for p in (out / "kb" / "cases").glob("*/case.json")
+    }
+
+
+def quiet(_line: str) -> None:
+    pass
+
+
+def test_serial_run_writes_every_case_and_manifest(tmp_path):
+    study = load_study(write_study(tmp_path))
+    report = run_study(study, tmp_path / "results", jobs=1, echo=quiet)
+    assert report.ok and report.count("done") == 6
+    records = case_records(tmp_path / "results")
+    assert set(records) == {c.case_id for c in study.cases}
+    for case in study.cases:
+        rec = records[case.case_id]
+        k = case.values["supports.left.k_b"] + 1.0e6  # + the right support
+        assert rec["status"] == "done" and rec["values"] == case.values
+        assert rec["summary"]["deflection"] == pytest.approx(G * 12.3 / k, rel=1e-15)
+        assert (tmp_path / "results/kb/cases" / case.case_id / "result.csv").is_file()
+    manifest = json.loads((tmp_path / "results/kb/manifest.json").read_text())
+    assert manifest["counts"] == {"done": 6, "skipped": 0, "failed": 0}
+    assert manifest["status"] == "ok" and manifest["pending"] == []
+    assert set(manifest["environment"]["packages"]) >= {"casadi", "numpy", "scipy", "PyYAML"}
+    assert manifest["environment"]["packages"]["numpy"]  # a version string
+    assert manifest["inputs"]["study"]["study"] == "kb"
+    assert manifest["model"]["name"] == "small_rotor"
+    assert manifest["combine"]["summary"] == {"n": 6}  # the analysis' combine() ran
+    assert len(json.loads((tmp_path / "results/kb/combined.json").read_text())) == 6
+    assert "6 done, 0 skipped, 0 failed" in format_report(report)
+
+
+def test_rerun_skips_finished_cases_and_reruns_stale_ones(tmp_path):
+    path = write_study(tmp_path, n=3)
+    run_study(load_study(path), tmp_path / "r", jobs=1, echo=quiet)
+    before = {k: v["finished"] + str(v["time_s"]) for k, v in case_records(tmp_path / "r").items()}
+    again = run_study(load_study(path), tmp_path / "r", jobs=1, echo=quiet)
+    assert again.count("skipped") == 3 and again.count("done") == 0
+    after = {k: v["finished"] + str(v["time_s"]) for k, v in case_records(tmp_path / "r").items()}
+    assert after == before  # untouched
+    # changed options change every case's fingerprint: nothing stale is skipped
+    changed = run_study(load_study(write_study(tmp_path, ", speeds_rpm: [5]", n=3)), tmp_path / "r",
+                        jobs=1, echo=quiet)  # fmt: skip
+    assert changed.count("done") == 3
+    assert all(r["summary"]["speeds_rpm"] == [5.0] for r in case_records(tmp_path / "r").values())
+
+
+def test_failed_cases_are_recorded_and_the_study_goes_on(tmp_path):
+    """Cases with Σk_b > 4.5e6 (left k_b ≥ 4e6) raise; the other three finish."""
+    study = load_study(write_study(tmp_path, ", fail_above_kb: 4.5e6"))
+    report = run_study(study, tmp_path / "r", jobs=1, echo=quiet)
+    assert (report.count("done"), report.count("failed"), report.ok) == (3, 3, False)
+    failed = [o for o in report.outcomes if o.status == "failed"]
+    assert all("RuntimeError: k_b sum" in o.reason for o in failed)
+    rec = case_records(tmp_path / "r")[failed[0].case_id]
+    assert rec["status"] == "failed" and "Traceback" in rec["traceback"]
+    rerun = run_study(load_study(study.source), tmp_path / "r", jobs=1, echo=quiet)
+    assert (rerun.count("skipped"), rerun.count("failed")) == (3, 3)  # failed ones are retried
+    manifest = json.loads((tmp_path / "r/kb/manifest.json").read_text())
+    assert manifest["status"] == "failed" and manifest["counts"]["failed"] == 3
+
+
+def test_parallel_equals_serial(tmp_path):
+    study = load_study(write_study(tmp_path))
+    run_study(study, tmp_path / "serial", jobs=1, echo=quiet)
+    report = run_study(study, tmp_path / "parallel", jobs=2, echo=quiet)
+    assert report.ok and report.count("done") == 6
+    serial, parallel = case_records(tmp_path / "serial"), case_records(tmp_path / "parallel")
+    for case_id, rec in serial.items():
+        assert parallel[case_id]["summary"] == rec["summary"]
+        name = f"cases/{case_id}/result.csv"
+        assert (tmp_path / "parallel/kb" / name).read_bytes() == (
+            tmp_path / "serial/kb" / name
+        ).read_bytes()
+
+
+def test_dask_missing_is_a_clear_input_error(tmp_path):
+    if _importable("dask.distributed"):  # not a dependency; when installed this path differs
+        pytest.skip("dask is installed")
+    study = load_study(write_study(tmp_path, n=2))
+    with pytest.raises(InputError, match="needs dask.distributed"):
+        run_study(study, tmp_path / "r", scheduler="tcp://127.0.0.1:8786", echo=quiet)
+
+
+def _importable(name: str) -> bool:
+    import importlib.util
+
+    try:
+        return importlib.util.find_spec(name) is not None
+    except ModuleNotFoundError:
+        return False
+
+
+def _start(study: Path, out: Path, jobs: int) -> subprocess.Popen:
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(TESTS), str(TESTS.parent)]))
+    cmd = [sys.executable, "-m", "rotordesign.cli", "run", str(study), "--out", str(out)]
+    return subprocess.Popen(cmd + ["--jobs", str(jobs)], env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)  # fmt: skip
+
+
+def _wait_for_cases(out: Path, n: int, proc: subprocess.Popen, timeout: float = 30) -> None:
+    end = time.monotonic() + timeout
+    while len(case_records(out)) < n:
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() < end, "runner too slow"
+        time.sleep(0.02)
+
+
+@pytest.mark.parametrize(
+    ("sig", "jobs"), [(signal.SIGKILL, 1), (signal.SIGINT, 1), (signal.SIGINT, 2)]
+)
+def test_killed_run_keeps_finished_cases(tmp_path, sig, jobs):
+    """Kill the runner after two cases; every finished case survives intact and is skipped."""
+    study = write_study(tmp_path, ", delay_s: 0.25", n=6)
+    proc = _start(study, tmp_path / "r", jobs)
+    _wait_for_cases(tmp_path / "r", 2, proc)
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=30)
+    kept = case_records(tmp_path / "r")
+    assert 2 <= len(kept) < 6, err
+    assert all(rec["status"] == "done" for rec in kept.values())
+    if sig == signal.SIGINT:
+        assert proc.returncode == 130, err
+        assert "interrupted" in err
+        manifest = json.loads((tmp_path / "r/kb/manifest.json").read_text())
+        assert manifest["status"] == "interrupted" and len(manifest["pending"]) >= 6 - len(kept)
+        assert not list((tmp_path / "r/kb/cases").glob(".tmp-*"))
+    else:
+        assert proc.returncode == -signal.SIGKILL
+    rerun = run_study(load_study(study), tmp_path / "r", jobs=1, echo=quiet)
+    assert rerun.count("skipped") == len(kept) and rerun.count("done") == 6 - len(kept)
+    for case_id, rec in kept.items():
+        assert case_records(tmp_path / "r")[case_id]["finished"] == rec["finished"]
+
+
+def test_dask_local_cluster_equals_serial(tmp_path):
+    """The Dask path on a loopback LocalCluster gives the serial results (skipped without dask)."""
+    distributed = pytest.importorskip("dask.distributed")
+    study = load_study(write_study(tmp_path, n=4))
+    run_study(study, tmp_path / "serial", jobs=1, echo=quiet)
+    with distributed.LocalCluster(
+        n_workers=2, processes=True, host="127.0.0.1", dashboard_address=None
+    ) as cluster:
+        report = run_study(
+            study, tmp_path / "dask", scheduler=cluster.scheduler_address, echo=quiet
+        )
+    assert report.ok and report.count("done") == 4
+    serial, dask = case_records(tmp_path / "serial"), case_records(tmp_path / "dask")
+    assert {k: v["summary"] for k, v in dask.items()} == {
+        k: v["summary"] for k, v in serial.items()
+    }
+
+
+def test_a_dying_worker_is_a_failed_case_not_a_crash(tmp_path):
+    """os._exit in a worker breaks the pool: its cases are recorded failed, the run finishes."""
+    study = load_study(write_study(tmp_path, ", crash_above_kb: 6.5e6", n=6))
+    report = run_study(study, tmp_path / "r", jobs=2, echo=quiet)
+    assert report.count("failed") >= 1 and not report.ok
+    assert all("worker process died" in o.reason for o in report.outcomes if o.status == "failed")
+    assert json.loads((tmp_path / "r/kb/manifest.json").read_text())["status"] == "failed"
+    rerun = run_study(load_study(study.source), tmp_path / "r", jobs=2, echo=quiet)
+    assert rerun.count("skipped") == report.count("done")

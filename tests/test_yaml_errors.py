@@ -1,0 +1,265 @@
+"""Model and study files: valid ones load to the numbers written in them, every malformed one
+gives exactly one ``FILE: field.path: reason`` naming the offending field.
+
+Reference: the files themselves — each bad file has one defect, written by hand, and the table
+below states the field path and reason a reader would look for.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+from rotordesign.errors import InputError
+from rotordesign.model.yaml_io import apply_overrides, load_model, read_yaml
+from rotordesign.study.options import from_mapping
+from rotordesign.study.schema import case_id_of, expand_grid, load_study
+
+DATA = Path(__file__).parent / "data"
+BAD = DATA / "bad"
+GOOD = DATA / "good"
+
+# file -> (field path in the message, words of the reason)
+BAD_MODELS = {
+    "unknown_top_key": ("bearings", "unknown key"),
+    "unknown_support_key": (
+        "supports.s1.kb_nl",
+        "unknown key (allowed: c_b, k_b, k_bnl, position, sfd); did you mean 'k_bnl'?",
+    ),
+    "missing_shaft": ("shaft", "missing"),
+    "missing_kb": ("supports.s1.k_b", "missing"),
+    "wrong_type_length": ("shaft[0].length", "expected a number, got str"),
+    "bool_as_number": ("masses.d1.m", "expected a number, got bool"),
+    "negative_length": ("shaft[1].length", "must be > 0"),
+    "zero_radius": ("shaft[0].outer_radius", "must be > 0"),
+    "inner_ge_outer": ("shaft[0].inner_radius", "less than outer_radius"),
+    "negative_E": ("material.E", "must be > 0"),
+    "zero_rho_section": ("shaft[0].material.rho", "must be > 0"),
+    "no_material": ("shaft[0].material", "no top-level material"),
+    "zero_mass": ("masses.d1.m", "must be > 0"),
+    "negative_stiffness": ("supports.s1.k_b", "negative stiffness"),
+    "support_outside": ("supports.s2.position", "outside the shaft (0 … 1 m)"),
+    "mass_outside": ("masses.d1.position", "outside the shaft"),
+    "unbalance_outside": ("unbalance.u1.position", "outside the shaft"),
+    "duplicate_support": ("supports.s1", "duplicate key (line 7, first at line 5)"),
+    "duplicate_field": ("masses.d1.m", "duplicate key"),
+    "duplicate_name_mass_support": ("supports.b1", "duplicate name"),
+    "unbalance_unknown_mass": ("unbalance.u1.at", "no mass named 'c6'"),
+    "unbalance_at_and_position": ("unbalance.u1", "exactly one of"),
+    "unbalance_phase_radians_key": ("unbalance.u1.phase", "did you mean 'phase_deg'?"),
+    "damping_unknown_kind": ("damping.hysteretic", "unknown damping kind"),
+    "damping_missing_beta": ("damping.rayleigh.beta", "missing"),
+    "sfd_zero_clearance": ("supports.s1.sfd.C", "must be > 0"),
+    "sfd_missing_mu": ("supports.s1.sfd.mu", "missing"),
+    "syntax_error": ("line 3, column 6", "YAML syntax error"),
+    "bad_indentation": ("line 5, column 4", "YAML syntax error"),
+    "supports_as_list": ("supports", "expected a mapping"),
+    "infinite_value": ("material.E", "must be finite"),
+    "mesh_zero_element": ("mesh.max_element_length", "must be > 0"),
+    "not_a_mapping": ("", "must be a mapping"),
+}
+
+BAD_STUDIES = {
+    "study_unknown_analysis_key": ("analysis.delay", "did you mean 'delay_s'?"),
+    "study_unknown_analysis_type": ("analysis.type", "unknown analysis 'frequency_response'"),
+    "study_missing_model": ("model", "missing"),
+    "study_model_file_missing": ("model", "no model file"),
+    "study_unknown_top_key": ("parameters", "unknown key"),
+    "study_zip_unequal": ("grid.zip", "equal lengths"),
+    "study_grid_unknown_support": ("grid.product.supports.support9.k_b", "no key 'support9'"),
+    "study_grid_bad_value": ("supports.left.k_b", "set by"),
+    "study_override_bad_sfd": ("supports.left.sfd.C", "overrides"),
+    "study_grid_not_list": ("grid.product.supports.left.k_b", "non-empty list"),
+    "study_grid_unknown_kind": ("grid.cartesian", "unknown key"),
+    "study_option_wrong_type": ("analysis.speeds_rpm", "expected a list of numbers, got str"),
+    "study_outputs_unknown_node": ("outputs.nodes[1]", "no support or mass 'support3'"),
+    "study_bad_name": ("study", "a folder"),
+    "study_duplicate_grid_key": ("grid.product.supports.left.k_b", "duplicate key"),
+    "study_missing_analysis_type": ("analysis.type", "missing"),
+}
+
+
+@pytest.fixture(autouse=True)
+def _fake_analysis_importable(monkeypatch):
+    monkeypatch.syspath_prepend(str(Path(__file__).parent))  # `type: python:_fake_analysis`
+
+
+def test_every_bad_file_is_in_a_table():
+    names = {p.stem for p in BAD.glob("*.yaml")}
+    assert names == set(BAD_MODELS) | set(BAD_STUDIES)
+    assert len(BAD_MODELS) >= 15
+
+
+@pytest.mark.parametrize("name", sorted(BAD_MODELS))
+def test_bad_model(name):
+    path, words = BAD_MODELS[name]
+    file = BAD / f"{name}.yaml"
+    with pytest.raises(InputError) as err:
+        load_model(file)
+    assert err.value.file == str(file)
+    assert err.value.path == path
+    assert words in err.value.reason
+    where = f"{file}: {path}" if path else str(file)
+    assert str(err.value) == f"{where}: {err.value.reason}"
+    assert "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize("name", sorted(BAD_STUDIES))
+def test_bad_study(name):
+    path, words = BAD_STUDIES[name]
+    with pytest.raises(InputError) as err:
+        load_study(BAD / f"{name}.yaml")
+    assert err.value.path == path
+    assert words in err.value.reason
+    assert "\n" not in str(err.value)
+
+
+def test_model_errors_from_a_study_name_the_model_file_and_the_grid_case():
+    with pytest.raises(InputError) as err:
+        load_study(BAD / "study_grid_bad_value.yaml")
+    assert err.value.file == str(GOOD / "small_rotor.yaml")
+    assert "study_grid_bad_value.yaml: grid case k_b=-2000000" in err.value.reason
+
+
+def test_good_model_values():
+    """Each number as written in small_rotor.yaml; phase 90° → π/2 rad; 1e6 (no dot) a float."""
+    m = load_model(GOOD / "small_rotor.yaml")
+    assert m.name == "small_rotor" and m.length == pytest.approx(0.5)
+    assert [s.inner_radius for s in m.sections] == [0.0, 0.002]
+    assert all(s.material.E == 2.1e11 and s.material.rho == 7850 for s in m.sections)
+    assert m.support("left").k_b == 1.0e6 and isinstance(m.support("left").k_b, float)
+    assert m.support("right").c_b == 50.0 and m.support("right").sfd is None
+    assert m.mass("disk").J_p == 0.0616
+    (u,) = m.unbalances
+    assert (u.position, u.me, u.phase) == (0.25, 1.0e-4, math.pi / 2)
+    assert (m.damping.kind, m.damping.alpha, m.damping.beta) == ("rayleigh", 1.0, 1.0e-5)
+    assert m.mesh.max_element_length == 0.05 and m.mesh.merge_tolerance == 3e-3  # default
+
+
+def test_section_material_overrides_the_default(tmp_path):
+    text = (
+        (GOOD / "small_rotor.yaml")
+        .read_text()
+        .replace(
+            "inner_radius: 0.002}",
+            "inner_radius: 0.002, material: {name: ti, E: 1.1e11, rho: 4430}}",
+        )
+    )
+    (tmp_path / "m.yaml").write_text(text)
+    m = load_model(tmp_path / "m.yaml")
+    assert m.sections[0].material.name == "steel"
+    assert (m.sections[1].material.name, m.sections[1].material.E) == ("ti", 1.1e11)
+
+
+def test_overrides_dotted_paths():
+    """Overrides land where the path says, add a new last key, and name a wrong path."""
+    m = load_model(
+        GOOD / "small_rotor.yaml",
+        {
+            "supports.left.sfd": {"mu": 0.03, "R": 0.025, "L": 0.005, "C": 5e-5},
+            "shaft.1.length": 0.3,
+        },
+    )
+    assert m.support("left").sfd.C == 5e-5 and m.length == pytest.approx(0.55)
+    data = read_yaml(GOOD / "small_rotor.yaml")
+    assert apply_overrides(data, {"shaft[0].outer_radius": 0.02}, "f", "o")["shaft"][0] == {
+        "length": 0.25,
+        "outer_radius": 0.02,
+    }
+    assert data["shaft"][0]["outer_radius"] == 0.01  # the input is not modified
+    with pytest.raises(InputError, match="o.supports.lft.k_b: no key 'lft'"):
+        apply_overrides(data, {"supports.lft.k_b": 1.0}, "f", "o")
+    with pytest.raises(InputError, match="index 5 out of range"):
+        apply_overrides(data, {"shaft.5.length": 1.0}, "f", "o")
+
+
+def test_yaml_merge_keys_are_not_duplicates(tmp_path):
+    """`<<: *base` followed by an explicit key is YAML's override idiom, not a duplicate."""
+    (tmp_path / "a.yaml").write_text("base: &b {x: 1, y: 2}\nuse: {<<: *b, y: 3}\n")
+    assert read_yaml(tmp_path / "a.yaml")["use"] == {"x": 1, "y": 3}
+
+
+@dataclass(frozen=True)
+class _Inner:
+    a: float
+
+
+@dataclass(frozen=True)
+class _Opts:
+    span: tuple[float, float]
+    n: int = 3
+    tag: str | None = None
+    values: tuple[float, ...] = ()
+    inner: _Inner | None = None
+
+
+def test_from_mapping_types():
+    o = from_mapping(_Opts, {"span": [1, 2.5], "values": [1, 2], "inner": {"a": 3}}, "f", "x")
+    assert o == _Opts(span=(1.0, 2.5), values=(1.0, 2.0), inner=_Inner(3.0))
+    cases = [
+        ({"span": [1]}, "x.span: expected a list of 2 numbers, got 1 items"),
+        ({"span": [1, "b"]}, r"x.span\[1\]: expected a number"),
+        ({"span": [1, 2], "n": 2.0}, "x.n: expected an integer"),
+        ({"span": [1, 2], "n": True}, "x.n: expected an integer"),
+        ({"span": [1, 2], "inner": {"b": 1}}, "x.inner.b: unknown key"),
+        ({"span": [1, 2], "tag": 5}, "x.tag: expected a string"),
+        ({}, "x.span: missing"),
+        ({"span": [1, 2], "m": 1}, r"x.m: unknown key \(allowed: inner, n, span, tag, values\)"),
+    ]
+    for data, message in cases:
+        with pytest.raises(InputError, match=message):
+            from_mapping(_Opts, data, "f", "x")
+
+
+def test_grid_expansion_product_times_zip():
+    """3 product values × 2 zip rows = 6 cases, in product-major order, ids from the values."""
+    grid = {"product": {"a.k": [1, 2, 3]}, "zip": {"b.k": [10, 20], "c": [0.5, 1e-5]}}
+    cases = expand_grid(grid, "f")
+    assert [v for _, v in cases][:2] == [
+        {"a.k": 1, "b.k": 10, "c": 0.5},
+        {"a.k": 1, "b.k": 20, "c": 1e-5},
+    ]
+    assert len(cases) == 6 and len({i for i, _ in cases}) == 6
+    assert cases[1][0] == "a.k=1__b.k=20__c=1e-05"
+    assert expand_grid(None, "f") == [("base", {})]
+
+
+def test_case_ids_are_filesystem_safe_and_short():
+    long = {f"supports.s{i}.sfd.C": [1e-5 * i] * 3 for i in range(20)}
+    case_id = case_id_of(long)
+    assert len(case_id) <= 120 and case_id == case_id_of(dict(long))
+    assert case_id_of({"outputs.name": "a/b c"}) == "name=a-b-c"
+
+
+def test_study_loads(capsys):
+    s = load_study(GOOD / "fake_study.yaml")
+    assert (s.name, s.analysis_type, len(s.cases)) == ("fake_grid", "python:_fake_analysis", 6)
+    assert s.options.speeds_rpm == (1000.0, 2000.0)
+    assert s.outputs.nodes == ("left", "disk") and s.outputs.figures is False
+    first = s.cases[0].model
+    assert first.support("left").sfd.C == 5.0e-5  # override, then the grid on top
+    assert [c.model.mass("disk").m for c in s.cases] == [10.0, 20.0] * 3
+    assert sys.modules.get("_fake_analysis") is not None
+
+
+def test_grid_over_analysis_options(tmp_path):
+    """`analysis.<field>` grid paths vary the Options per case; bad values name the case."""
+    (tmp_path / "small_rotor.yaml").write_text((GOOD / "small_rotor.yaml").read_text())
+    text = (
+        "study: opt\nmodel: small_rotor.yaml\n"
+        "grid: {product: {analysis.delay_s: [0, 0.5], supports.left.k_b: [1.0e6, 2.0e6]}}\n"
+        "analysis: {type: 'python:_fake_analysis', speeds_rpm: [1000]}\n"
+    )
+    (tmp_path / "s.yaml").write_text(text)
+    s = load_study(tmp_path / "s.yaml")
+    assert [c.options.delay_s for c in s.cases] == [0.0, 0.0, 0.5, 0.5]
+    assert [c.model.support("left").k_b for c in s.cases] == [1e6, 2e6] * 2
+    assert all(c.options.speeds_rpm == (1000.0,) for c in s.cases)
+    assert s.cases[2].case_id == "delay_s=0.5__k_b=1000000"
+    (tmp_path / "s.yaml").write_text(text.replace("[0, 0.5]", "[0, fast]"))
+    with pytest.raises(InputError, match=r"analysis.delay_s: expected a number.*grid case delay_s"):
+        load_study(tmp_path / "s.yaml")
