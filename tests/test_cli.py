@@ -128,8 +128,15 @@ def test_run_command_summary_and_exit_codes(tmp_path):
     assert done.returncode == 1, done.stderr  # one case failed
     assert "2 cases - 1 done, 0 skipped, 1 failed" in done.stdout
     assert "RuntimeError: k_b sum 1e+07 above 5e+06" in done.stdout
+    # no scheduler listens on port 1: without dask installed the message names the missing
+    # package, with it the unreachable address — both a usage error (exit 2), no traceback
     missing = cli("run", str(study), "--scheduler", "tcp://127.0.0.1:1", "--out", str(tmp_path))
-    assert missing.returncode == 2 and "needs dask.distributed" in missing.stderr
+    assert missing.returncode == 2, missing.stderr
+    assert "Traceback" not in missing.stderr
+    assert (
+        "needs dask.distributed" in missing.stderr
+        or "cannot connect to a Dask scheduler" in missing.stderr
+    )
 
 
 def test_model_validity_error_exits_1_without_traceback(monkeypatch, capsys):

@@ -249,8 +249,15 @@ def _dask(tasks: list[_Task], scheduler: str) -> Iterator[CaseOutcome]:
             "--scheduler", scheduler, "needs dask.distributed: pip install 'dask[distributed]'"
         ) from None
 
+    try:
+        client = Client(scheduler, timeout="10s")
+    except OSError as e:  # unreachable address: a usage error, said in one line
+        raise InputError(
+            "--scheduler", scheduler, f"cannot connect to a Dask scheduler: {e}"
+        ) from None
+
     def results() -> Iterator[CaseOutcome]:
-        with Client(scheduler) as client:
+        with client:
             for future in as_completed(client.map(run_case, tasks, pure=False)):
                 yield future.result()
 

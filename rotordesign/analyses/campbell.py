@@ -1,0 +1,135 @@
+"""Analysis ``campbell``: Campbell diagram, forward critical speeds and their mode shapes.
+
+Writes ``campbell.csv`` (rpm, then per branch its frequency [Hz] and damping ratio, the column
+names carrying the branch's whirl), ``critical_speeds.csv``, ``mode_shapes.csv`` (deflection
+lines along the shaft at each critical speed) and, with figures on, ``campbell.png`` and
+``mode_shapes.png``. The summary lists the critical speeds and the frequencies at rest.
+"""
+
+from __future__ import annotations
+
+import csv
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from rotordesign.analyses.base import AnalysisContext
+
+RPM = 30.0 / np.pi
+
+
+@dataclass(frozen=True)
+class Options:
+    speed_range_rpm: tuple[float, float] = (0.0, 6000.0)  # Campbell diagram
+    n_speeds: int = 101
+    n_modes: int = 8  # branches drawn (forward and backward count separately)
+    n_critical: int = 3
+    critical_range_rpm: tuple[float, float] | None = None  # default: speed_range_rpm
+    damped_critical: bool = True  # damped branch crossings (brentq); False: undamped 1× roots
+    shape_points: int = 201  # points along the shaft for the mode-shape lines
+
+    def __post_init__(self) -> None:
+        lo, hi = self.speed_range_rpm
+        if not 0 <= lo < hi:
+            raise ValueError(f"speed_range_rpm must be increasing and ≥ 0, got {lo}, {hi}")
+        if self.n_speeds < 2 or self.n_modes < 1 or self.n_critical < 0:
+            raise ValueError("need n_speeds ≥ 2, n_modes ≥ 1 and n_critical ≥ 0")
+
+
+def deflection_line(rotor, shape: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Signed v-deflection along the shaft (Hermite interpolation), max |·| = 1.
+
+    The phase is turned so the largest displacement is real: for a lightly damped mode the
+    whole line is then (nearly) real, and its sign changes show the nodes of the mode.
+    """
+    v = np.array([rotor.placement(float(xi))[:, 0] @ shape for xi in x])
+    ref = v[np.argmax(np.abs(v))]
+    y = np.real(v * np.exp(-1j * np.angle(ref)))
+    return y / np.abs(y).max()
+
+
+def run(ctx: AnalysisContext, options: Options) -> dict:
+    from rotordesign.analyses import modal
+    from rotordesign.model.assembly import assemble
+
+    start = time.perf_counter()
+    rotor = assemble(ctx.model)
+    lo, hi = options.speed_range_rpm
+    speeds = np.linspace(lo, hi, options.n_speeds) / RPM
+    ctx.progress(f"campbell: {rotor.n_dof} DOFs, {options.n_speeds} speeds {lo:g}–{hi:g} rpm")
+    camp = modal.campbell(rotor, speeds, n_modes=options.n_modes)
+    crit_range = options.critical_range_rpm or options.speed_range_rpm
+    crit = modal.critical_speeds(rotor, crit_range, options.n_critical, options.damped_critical)
+    rest = modal.natural_frequencies(rotor, 0.0, options.n_modes)
+    out = Path(ctx.out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    write_campbell(out / "campbell.csv", camp)
+    write_critical(out / "critical_speeds.csv", crit)
+
+    x = np.linspace(rotor.nodes[0], rotor.nodes[-1], options.shape_points)
+    shapes = [(f"{c.order}: {c.rpm:.0f} rpm ({c.hz:.2f} Hz)", c.shape) for c in crit]
+    if not shapes:  # no critical speed in range: show the forward modes at rest
+        forward = [m for m in rest if m.whirl != "backward"][: max(options.n_critical, 1)]
+        shapes = [(f"{m.hz:.2f} Hz at rest", m.shape) for m in forward]
+    lines = [(label, deflection_line(rotor, s, x)) for label, s in shapes]
+    with open(out / "mode_shapes.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["x_m"] + [label for label, _ in lines])
+        for i, xi in enumerate(x):
+            w.writerow([f"{xi:.6g}"] + [f"{y[i]:.6g}" for _, y in lines])
+
+    if ctx.figures:
+        from rotordesign.plots.modal_plots import plot_campbell, plot_mode_shapes
+
+        fig = plot_campbell(camp, crit, title=f"{ctx.model.name}: Campbell diagram")
+        fig.savefig(out / "campbell.png", dpi=120)
+        sup = [(s.name, s.position) for s in ctx.model.supports]
+        mas = [(m.name, m.position) for m in ctx.model.masses]
+        fig = plot_mode_shapes(x, lines, sup, mas, title=f"{ctx.model.name}: mode shapes")
+        fig.savefig(out / "mode_shapes.png", dpi=120)
+    ctx.progress("campbell: critical speeds " + ", ".join(f"{c.rpm:.1f}" for c in crit) + " rpm")
+    return {
+        "critical_speeds": [
+            {
+                "order": c.order,
+                "rpm": c.rpm,
+                "hz": c.hz,
+                "whirl": c.whirl,
+                "damping_ratio": c.damping_ratio,
+                "undamped_rpm": c.undamped_rpm,
+            }  # fmt: skip
+            for c in crit
+        ],
+        "natural_frequencies_at_rest": [
+            {"hz": m.hz, "rpm": m.rpm, "whirl": m.whirl, "damping_ratio": m.damping_ratio}
+            for m in rest
+        ],
+        "branch_whirl": list(camp.branch_whirl),
+        "n_dof": rotor.n_dof,
+        "time_s": time.perf_counter() - start,
+    }
+
+
+def write_campbell(path: Path, camp) -> None:
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        head = ["rpm"]
+        for b, whirl in enumerate(camp.branch_whirl):
+            head += [f"branch{b + 1}_{whirl}_hz", f"branch{b + 1}_{whirl}_zeta"]
+        w.writerow(head)
+        for i, rpm in enumerate(camp.rpm):
+            row = [f"{rpm:.6g}"]
+            for b in range(len(camp.branch_whirl)):
+                row += [f"{camp.hz[i, b]:.8g}", f"{camp.damping_ratio[i, b]:.6g}"]
+            w.writerow(row)
+
+
+def write_critical(path: Path, crit) -> None:
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["order", "rpm", "hz", "whirl", "damping_ratio", "undamped_rpm"])
+        for c in crit:
+            w.writerow([c.order, f"{c.rpm:.8g}", f"{c.hz:.8g}", c.whirl,
+                        f"{c.damping_ratio:.6g}", f"{c.undamped_rpm:.8g}"])  # fmt: skip

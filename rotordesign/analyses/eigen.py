@@ -1,0 +1,198 @@
+"""Eigensolvers of the rotor's quadratic eigenproblem (λ² M + λ D + K) φ = 0, D = C + Ω G.
+
+First-order form A x = λ B x, x = [φ; λφ], A = [[0, I], [−K, −D]], B = [[I, 0], [0, M]].
+Dense: LAPACK on B⁻¹A. Sparse: ARPACK on the shift-invert operator (A − σB)⁻¹ B, applied with
+one LU of the n×n matrix P(σ) = K + σD + σ²M (block elimination of the 2n system):
+(A − σB) y = b  ⇔  P(σ) y₁ = −b₂ − (D + σM) b₁,  y₂ = b₁ + σ y₁.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg as la
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from scipy.optimize import brentq
+
+RIGID = 1e-6  # [rad/s]: |λ| below this is a rigid-body mode (free rotor)
+_GBSV = la.get_lapack_funcs("gbsv", dtype=complex)
+DENSE_LIMIT = 64  # DOFs above which "auto" uses ARPACK (measured crossover ≈ 70 DOFs, 1 thread)
+
+
+def dense_modes(M, D, K, sigma: float = -1.0) -> tuple[np.ndarray, np.ndarray]:
+    """All 2n eigenvalues and their displacement parts φ (n, 2n), by dense shift-invert.
+
+    LAPACK runs on the explicit (A − σB)⁻¹B. Near-zero eigenvalues — the rigid-body modes of
+    a free rotor, a defective λ = 0 that B⁻¹A would smear to ≈ √ε·ω_max — come out with an
+    error of ≈ √ε·|σ|, so σ = −1 rad/s leaves them below 1e-6 rad/s (see ``RIGID``).
+    """
+    n = M.shape[0]
+    Md, Dd, Kd = (np.asarray(A.toarray() if sp.issparse(A) else A, dtype=float) for A in (M, D, K))
+    lu = la.lu_factor(Kd + sigma * Dd + sigma**2 * Md, check_finite=False)
+    X1 = -la.lu_solve(lu, Dd + sigma * Md, check_finite=False)  # y1 from x1
+    X2 = -la.lu_solve(lu, Md, check_finite=False)  # y1 from x2
+    op = np.block([[X1, X2], [np.eye(n) + sigma * X1, sigma * X2]])
+    nu, Y = la.eig(op, check_finite=False, overwrite_a=True)
+    ok = np.abs(nu) > 0
+    return sigma + 1.0 / nu[ok], Y[:n, ok]
+
+
+def shift_invert(M, D, K, sigma: complex) -> spla.LinearOperator:
+    """The operator x ↦ (A − σB)⁻¹ B x; its eigenvalues ν give λ = σ + 1/ν."""
+    n = M.shape[0]
+    M, D, K = (sp.csc_matrix(A) for A in (M, D, K))
+    P = (K + sigma * D + sigma**2 * M).tocsc()
+    lu = spla.splu(P)
+    DsM = (D + sigma * M).tocsr()
+    Mr = M.tocsr()
+
+    def matvec(x: np.ndarray) -> np.ndarray:
+        x = np.asarray(x).ravel()
+        b1, b2 = x[:n], Mr @ x[n:]
+        y1 = lu.solve(-(b2 + DsM @ b1))
+        return np.concatenate([y1, b1 + sigma * y1])
+
+    dtype = np.result_type(P.dtype, np.float64)
+    return spla.LinearOperator((2 * n, 2 * n), matvec=matvec, dtype=dtype)
+
+
+def sparse_modes(M, D, K, n_pairs: int, sigma: complex = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """The ≈ 2·n_pairs eigenvalues nearest σ and their φ (n, k); dense if ARPACK fails."""
+    n = M.shape[0]
+    k = min(2 * n_pairs, 2 * n - 2)
+    try:
+        op = shift_invert(M, D, K, sigma)
+    except RuntimeError:  # P(σ) singular, e.g. K of a free rotor at σ = 0
+        return dense_modes(M, D, K)
+    # ARPACK now and then stalls on conjugate pairs at one subspace size and not at another
+    for ncv in (max(2 * k + 1, 20), 3 * k + 20):
+        try:
+            nu, Y = spla.eigs(op, k=k, which="LM", ncv=min(2 * n, ncv))
+            return sigma + 1.0 / nu, Y[:n]
+        except spla.ArpackNoConvergence:
+            continue
+    return dense_modes(M, D, K)
+
+
+def mac(a: np.ndarray, b: np.ndarray) -> float:
+    """Modal assurance criterion |aᴴb|² / (|a|²|b|²) (complex shapes)."""
+    return float(abs(np.vdot(a, b)) ** 2 / (np.vdot(a, a).real * np.vdot(b, b).real))
+
+
+def branch_mode(M, C, G, K, speed: float, sigma: complex, ref: np.ndarray):
+    """Eigenpair at ``speed`` near shift σ that best correlates with shape ``ref``."""
+    lam, phi = sparse_modes(M, C + speed * G, K, n_pairs=2, sigma=sigma)
+    up = np.flatnonzero(lam.imag > 0)
+    best = up[int(np.argmax([mac(phi[:, j], ref) for j in up]))]
+    return lam[best], phi[:, best], mac(phi[:, best], ref)
+
+
+class Pencil:
+    """P(λ) = K + λ(C + ΩG) + λ²M on one shared sparsity pattern: forming it is vector ops.
+
+    A banded P (the usual case: beam elements couple neighbouring nodes only, so the half
+    bandwidth is 7) is solved by LAPACK's banded LU, ≈ 20× faster than SuperLU at n ≈ 200.
+    """
+
+    def __init__(self, M, C, G, K):
+        mats = [sp.csc_matrix(A, dtype=float) for A in (M, C, G, K)]
+        pattern = sum(abs(A) for A in mats).tocsc()
+        pattern.eliminate_zeros()
+        pattern.sort_indices()
+        self.indices, self.indptr, self.shape = pattern.indices, pattern.indptr, pattern.shape
+        rows, cols = pattern.nonzero()
+        order = np.lexsort((rows, cols))  # csc order: by column, then row
+        self.rows, self.cols = rows[order], cols[order]
+        self.data = [np.asarray(A.tocsr()[self.rows, self.cols]).ravel() for A in mats]
+        self.M, self.C, self.G, self.K = (A.tocsr() for A in mats)
+        bw = int(np.abs(self.rows - self.cols).max(initial=0))
+        self.bandwidth = bw if 4 * (2 * bw + 1) < self.shape[0] else None
+
+    def values(self, lam: complex, speed: float) -> np.ndarray:
+        m, c, g, k = self.data
+        return k + lam * (c + speed * g) + lam**2 * m
+
+    def solve(self, lam: complex, speed: float, rhs: np.ndarray) -> np.ndarray:
+        """P(λ)⁻¹ rhs; raises RuntimeError if P(λ) is exactly singular."""
+        data = self.values(lam, speed)
+        if self.bandwidth is None:
+            P = sp.csc_matrix((data, self.indices, self.indptr), shape=self.shape)
+            return spla.splu(P).solve(rhs)
+        bw = self.bandwidth  # LAPACK gbsv storage: A[i, j] at ab[2 bw + i − j, j]
+        ab = np.zeros((3 * bw + 1, self.shape[0]), dtype=complex)
+        ab[2 * bw + self.rows - self.cols, self.cols] = data
+        *_, x, info = _GBSV(bw, bw, ab, np.asarray(rhs, dtype=complex))
+        if info != 0:
+            raise RuntimeError(f"banded LU: P(λ) singular (LAPACK gbsv info = {info})")
+        return x
+
+    def dP(self, lam: complex, speed: float, phi: np.ndarray) -> np.ndarray:
+        """P'(λ) φ = (C + ΩG) φ + 2λ M φ."""
+        return self.C @ phi + speed * (self.G @ phi) + 2 * lam * (self.M @ phi)
+
+
+def refine(pencil: Pencil, speed: float, lam: complex, phi: np.ndarray, c: np.ndarray):
+    """Newton on P(λ)φ = 0, cᵀφ = 1 from a close guess: one (banded) LU per step.
+
+    The Newton step reduces to u = P(λ)⁻¹ P'(λ) φ, λ ← λ − 1/(cᵀu), φ ← u/(cᵀu) (inverse
+    iteration with a quadratically converging eigenvalue update). Converged when the update is
+    below 1e-10 |λ| (the floor set by rounding in P, measured ≈ 1e-11); None if it stalls.
+    """
+    for _ in range(20):
+        try:
+            u = pencil.solve(lam, speed, pencil.dP(lam, speed, phi))
+        except RuntimeError:  # exactly singular: λ is an eigenvalue to machine precision
+            return lam, phi
+        cu = c @ u
+        step = 1.0 / cu
+        lam, phi = lam - step, u / cu
+        if not np.isfinite(lam):
+            return None
+        if abs(step) <= 1e-10 * abs(lam):
+            return lam, phi
+    return None
+
+
+def damped_crossing(pencil: Pencil, seed: float, ref: np.ndarray, rtol: float = 1e-9):
+    """Root Ω of Im λ(Ω) − Ω on the branch through the undamped crossing ``seed`` [rad/s].
+
+    λ(Ω) is followed by Newton (:func:`refine`) from the last converged pair, and checked by
+    mode-shape correlation with ``ref``; ARPACK restarts it if Newton stalls or jumps branch.
+    """
+    M, C, G, K = pencil.M, pencil.C, pencil.G, pencil.K
+    c = ref.conj() / np.vdot(ref, ref)
+    state = {"lam": 1j * seed, "phi": ref}
+    sigma = seed * (0.02 + 1j)  # ARPACK shift: right of the axis, so P(σ) is never singular
+
+    def eigenpair(speed: float):
+        got = refine(pencil, speed, state["lam"], state["phi"], c)
+        if got is None or mac(got[1], ref) < 0.5:
+            lam, phi, _ = branch_mode(M, C, G, K, speed, sigma, ref)
+            got = refine(pencil, speed, lam, phi / (c @ phi), c) or (lam, phi)
+        corr = mac(got[1], ref)
+        if corr < 0.5:
+            raise RuntimeError(
+                f"critical speed near {seed * 30 / np.pi:.1f} rpm: lost the branch at "
+                f"{speed * 30 / np.pi:.1f} rpm (mode-shape correlation {corr:.2f} < 0.5)"
+            )
+        state["lam"], state["phi"] = got
+        return got
+
+    def g(speed: float) -> float:
+        return eigenpair(speed)[0].imag - speed
+
+    delta = 0.005
+    for _ in range(8):  # widen until the branch crosses the 1× line
+        a, b = seed * (1 - delta), seed * (1 + delta)
+        ga, gb = g(a), g(b)
+        if ga * gb <= 0:
+            break
+        delta *= 2
+    else:
+        raise RuntimeError(
+            f"critical speed near {seed * 30 / np.pi:.1f} rpm: the damped branch does not "
+            f"cross the 1× line within ±{100 * delta:.0f} % (heavily damped mode?)"
+        )
+    root = brentq(g, a, b, xtol=rtol * seed, rtol=4 * np.finfo(float).eps)
+    lam, phi = eigenpair(root)
+    return root, lam, phi

@@ -1,0 +1,126 @@
+"""Analysis ``unbalance``: linear unbalance response (frequency domain) at chosen locations.
+
+Writes ``frc_linear.csv`` (rpm, Hz, then per location the amplitude = max orbit radius [m], the
+semi-minor axis [m] and the phase of v [deg]) and ``frc_linear.png``; the summary lists every
+peak (refined between grid points) per location. ``combine`` overlays the grid cases' curves.
+Only the linear rotor is solved: SFD and cubic support forces are left out (the paper's
+"linear" case).
+"""
+
+from __future__ import annotations
+
+import csv
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from rotordesign.analyses.base import AnalysisContext
+
+RPM = 30.0 / np.pi
+
+
+@dataclass(frozen=True)
+class Options:
+    speed_range_rpm: tuple[float, float] = (2000.0, 5000.0)
+    n_speeds: int = 301
+    positions: tuple[float, ...] = ()  # extra output positions [m] besides the named nodes
+    log_scale: bool = False  # figure's amplitude axis
+
+    def __post_init__(self) -> None:
+        lo, hi = self.speed_range_rpm
+        if not 0 < lo < hi:
+            raise ValueError(f"speed_range_rpm must be increasing and positive, got {lo}, {hi}")
+        if self.n_speeds < 3:
+            raise ValueError("n_speeds must be ≥ 3")
+
+
+def output_locations(model, names: tuple[str, ...], positions: tuple[float, ...]) -> dict:
+    """Name -> location (a feature name or an axial position); empty names: every support."""
+    names = names or tuple(s.name for s in model.supports)
+    out: dict[str, str | float] = {n: n for n in names}
+    out.update({f"x={p:g}m": float(p) for p in positions})
+    return out
+
+
+def run(ctx: AnalysisContext, options: Options) -> dict:
+    from rotordesign.analyses.frequency_response import orbit_axes, peaks, unbalance_response
+    from rotordesign.model.assembly import assemble
+
+    start = time.perf_counter()
+    rotor = assemble(ctx.model)
+    if not ctx.model.unbalances:
+        raise ValueError(f"{ctx.model.name}: the model has no unbalance: nothing drives the FRC")
+    lo, hi = options.speed_range_rpm
+    speeds = np.linspace(lo, hi, options.n_speeds) / RPM
+    locs = output_locations(ctx.model, tuple(ctx.nodes), options.positions)
+    ctx.progress(f"unbalance: {rotor.n_dof} DOFs, {options.n_speeds} speeds {lo:g}–{hi:g} rpm")
+    resp = unbalance_response(rotor, speeds)
+    axes = {name: orbit_axes(*resp.vw(where)) for name, where in locs.items()}
+    phase = {name: resp.phase_deg(where) for name, where in locs.items()}
+    found = {name: peaks(resp, where) for name, where in locs.items()}
+
+    out = Path(ctx.out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / "frc_linear.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        head = ["rpm", "hz"]
+        for name in locs:
+            head += [f"{name}_amplitude_m", f"{name}_minor_m", f"{name}_phase_deg"]
+        w.writerow(head)
+        for i, s in enumerate(speeds):
+            row = [f"{s * RPM:.6g}", f"{s / (2 * np.pi):.6g}"]
+            for name in locs:
+                a, b = axes[name]
+                row += [f"{a[i]:.8g}", f"{b[i]:.8g}", f"{phase[name][i]:.5g}"]
+            w.writerow(row)
+    if ctx.figures:
+        from rotordesign.plots.frc_plots import plot_frc
+
+        fig = plot_frc(
+            resp.rpm, {n: a for n, (a, _) in axes.items()}, found, log=options.log_scale,
+            title=f"{ctx.model.name}: linear unbalance response",
+        )  # fmt: skip
+        fig.savefig(out / "frc_linear.png", dpi=120)
+    summary_peaks = {
+        name: [{"rpm": p.rpm, "hz": p.hz, "amplitude_m": p.amplitude} for p in ps]
+        for name, ps in found.items()
+    }
+    for name, ps in found.items():
+        listed = ", ".join(f"{p.amplitude * 1e6:.3g} µm at {p.rpm:.0f} rpm" for p in ps) or "none"
+        ctx.progress(f"unbalance: {name}: peaks {listed}")
+    return {
+        "peaks": summary_peaks,
+        "max_amplitude_m": {n: float(a.max()) for n, (a, _) in axes.items()},
+        "n_dof": rotor.n_dof,
+        "time_s": time.perf_counter() - start,
+    }
+
+
+def read_curve(path: Path) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    head, data = rows[0], np.array(rows[1:], dtype=float)
+    amps = {h[: -len("_amplitude_m")]: data[:, j] for j, h in enumerate(head)
+            if h.endswith("_amplitude_m")}  # fmt: skip
+    return data[:, 0], amps
+
+
+def combine(cases: list[tuple[dict, dict, Path]], out_dir: Path) -> dict:
+    """Overlay every case's FRC at each location (one figure per location)."""
+    from rotordesign.plots.frc_plots import plot_overlay
+
+    curves: dict[str, list] = {}
+    for values, _, case_dir in cases:
+        path = Path(case_dir) / "frc_linear.csv"
+        if not path.exists():
+            continue
+        label = ", ".join(f"{k.split('.')[-1]}={v:g}" if isinstance(v, float) else f"{k}={v}"
+                          for k, v in values.items()) or Path(case_dir).name  # fmt: skip
+        rpm, amps = read_curve(path)
+        for name, amp in amps.items():
+            curves.setdefault(name, []).append((label, rpm, amp))
+    for name, cs in curves.items():
+        plot_overlay(cs, name).savefig(Path(out_dir) / f"frc_linear_overlay_{name}.png", dpi=120)
+    return {"n_curves": max((len(c) for c in curves.values()), default=0)}

@@ -1,0 +1,52 @@
+"""Linear unbalance-response curves: amplitude (max orbit radius) in µm against speed in rpm.
+
+Functions of arrays only. The linear response is unique and stable wherever the linear rotor is,
+so curves are solid; peaks are circled and labelled.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+from matplotlib.figure import Figure  # object API: no pyplot state, no backend change
+
+
+def plot_frc(
+    rpm: np.ndarray,
+    amplitudes: Mapping[str, np.ndarray],
+    peaks: Mapping[str, Sequence] | None = None,
+    title: str = "",
+    log: bool = False,
+) -> Figure:
+    """One curve per location; ``peaks[name]`` are objects with ``rpm`` and ``amplitude`` [m]."""
+    ax = Figure(figsize=(8, 4.8), layout="constrained").subplots()
+    for k, (name, amp) in enumerate(amplitudes.items()):
+        ax.plot(rpm, np.asarray(amp) * 1e6, "-", color=f"C{k}", lw=1.5, label=name)
+        for p in (peaks or {}).get(name, ()):
+            ax.plot(p.rpm, p.amplitude * 1e6, "o", ms=6, mfc="none", color=f"C{k}")
+            ax.annotate(f"{p.amplitude * 1e6:.3g} µm\n{p.rpm:.0f} rpm",
+                        (p.rpm, p.amplitude * 1e6), xytext=(5, 4 - 22 * k),
+                        textcoords="offset points", fontsize=7, color=f"C{k}")  # fmt: skip
+    if log:
+        ax.set_yscale("log")
+    ax.set_xlim(float(rpm[0]), float(rpm[-1]))
+    ax.set_xlabel("spin speed [rpm]")
+    ax.set_ylabel("amplitude (max orbit radius) [µm]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    if title:
+        ax.set_title(title)
+    return ax.figure
+
+
+def plot_overlay(curves: Sequence[tuple[str, np.ndarray, np.ndarray]], location: str) -> Figure:
+    """Several cases' curves (label, rpm, amplitude [m]) at one location."""
+    ax = Figure(figsize=(8, 4.8), layout="constrained").subplots()
+    for k, (label, rpm, amp) in enumerate(curves):
+        ax.plot(rpm, np.asarray(amp) * 1e6, "-", color=f"C{k % 10}", lw=1.4, label=label)
+    ax.set_xlabel("spin speed [rpm]")
+    ax.set_ylabel(f"amplitude at {location} (max orbit radius) [µm]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    return ax.figure

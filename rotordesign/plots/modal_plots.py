@@ -1,0 +1,84 @@
+"""Campbell diagram and mode shapes. Functions of results only; x in rpm, frequencies in Hz.
+
+Branch colour = whirl (forward blue, backward red, mixed grey); a branch is solid where the mode
+is stable (ζ ≥ 0) and dashed where it is unstable. The 1× line is dotted; forward critical
+speeds are circled on it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from matplotlib.figure import Figure  # object API: no pyplot state, no backend change
+
+WHIRL_COLOURS = {"forward": "C0", "backward": "C3", "mixed": "0.5"}
+
+
+def _runs(flags: np.ndarray):
+    start = 0
+    for i in range(1, len(flags) + 1):
+        if i == len(flags) or flags[i] != flags[start]:
+            yield start, min(i + 1, len(flags)), bool(flags[start])
+            start = i
+
+
+def plot_campbell(result, critical: Sequence = (), title: str = "") -> Figure:
+    """``result``: :class:`rotordesign.analyses.modal.CampbellResult`; ``critical``: its
+    :class:`CriticalSpeed` list."""
+    ax = Figure(figsize=(8, 5.2), layout="constrained").subplots()
+    rpm = result.rpm
+    for b, whirl in enumerate(result.branch_whirl):
+        colour = WHIRL_COLOURS.get(whirl, "0.5")
+        stable = result.damping_ratio[:, b] >= 0
+        for i, j, ok in _runs(stable):
+            ax.plot(rpm[i:j], result.hz[i:j, b], "-" if ok else "--", color=colour, lw=1.4)
+    ax.plot(rpm, rpm / 60, ":", color="k", lw=1.2, label="1× (synchronous)")
+    for c in critical:
+        ax.plot(c.rpm, c.hz, "o", ms=7, mfc="none", mec="k")
+        ax.annotate(f"{c.rpm:.0f} rpm", (c.rpm, c.hz), xytext=(6, -12),
+                    textcoords="offset points", fontsize=8)  # fmt: skip
+    for whirl, colour in WHIRL_COLOURS.items():
+        if whirl in result.branch_whirl:
+            ax.plot([], [], "-", color=colour, label=f"{whirl} whirl")
+    if np.any(result.damping_ratio < 0):
+        ax.plot([], [], "k--", label="unstable (ζ < 0)")
+    if critical:
+        ax.plot([], [], "o", mfc="none", mec="k", label="forward critical speed")
+    ax.set_xlim(rpm[0], rpm[-1])
+    ax.set_ylim(0, 1.05 * float(np.nanmax(result.hz)))
+    ax.set_xlabel("spin speed [rpm]")
+    ax.set_ylabel("natural frequency (damped) [Hz]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, loc="upper left")
+    if title:
+        ax.set_title(title)
+    return ax.figure
+
+
+def plot_mode_shapes(
+    x: np.ndarray,
+    shapes: Sequence[tuple[str, np.ndarray]],
+    supports: Sequence[tuple[str, float]] = (),
+    masses: Sequence[tuple[str, float]] = (),
+    title: str = "",
+) -> Figure:
+    """Deflection lines (normalised, signed) along the shaft; supports ▲, masses │ marked."""
+    ax = Figure(figsize=(8, 4.5), layout="constrained").subplots()
+    for k, (label, y) in enumerate(shapes):
+        ax.plot(x, y, "-", color=f"C{k}", lw=1.6, label=label)
+    ax.axhline(0.0, color="k", lw=0.8)
+    for name, pos in supports:
+        ax.plot(pos, 0.0, "^", color="k", ms=9)
+        ax.annotate(name, (pos, 0.0), xytext=(0, -16), textcoords="offset points",
+                    ha="center", fontsize=7)  # fmt: skip
+    for _, pos in masses:
+        ax.axvline(pos, color="0.7", lw=0.8, zorder=0)
+    ax.set_xlabel("axial position x [m]")
+    ax.set_ylabel("normalised deflection [-]")
+    ax.set_ylim(-1.15, 1.15)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    if title:
+        ax.set_title(title)
+    return ax.figure
