@@ -1,0 +1,180 @@
+"""Analysis ``hb``: nonlinear FRC of the rotor by harmonic balance + arclength continuation.
+
+Writes ``hb_frc.csv`` (speed [rpm, Hz], amplitude per node [m], max ε per SFD, stable, fold) and
+``hb_frc.png``; ``combine`` overlays the FRCs of all grid cases at the first node.
+Also provides :func:`fold_boundary`, the fold continuation in an SFD/cubic parameter (the
+boundary of the bistable region in the (parameter, speed) plane).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from rotordesign.analyses.base import AnalysisContext
+from rotordesign.continuation import Settings, trace_fold_curve
+from rotordesign.hb import HarmonicBalance, frc, write_csv
+from rotordesign.hb.frc import FRC, read_csv
+
+RPM = 30.0 / np.pi
+
+
+@dataclass(frozen=True)
+class Options:
+    speed_range_rpm: tuple[float, float] = (2000.0, 5000.0)
+    n_harmonics: int = 3  # plus the static term
+    n_time: int = 0  # AFT samples per period; 0: 8H + 8
+    stability: str = "segments"  # all | segments | none
+    eps_limit: float = 0.95  # stop the branch where an SFD's ε exceeds this
+    step: float = 0.01  # initial arclength step (scaled: the speed range is 1)
+    step_max: float = 0.05
+    max_step_rpm: float = 25.0  # speed resolution: no step longer than this in speed
+
+    def __post_init__(self) -> None:
+        lo, hi = self.speed_range_rpm
+        if not 0 < lo < hi:
+            raise ValueError(f"speed_range_rpm must be increasing and positive, got {lo}, {hi}")
+        if self.stability not in ("all", "segments", "none"):
+            raise ValueError(f"stability must be all, segments or none, got {self.stability!r}")
+        if not 0 < self.eps_limit < 1:
+            raise ValueError(f"eps_limit must be in (0, 1), got {self.eps_limit}")
+        if self.n_harmonics < 1:
+            raise ValueError("n_harmonics must be ≥ 1")
+
+
+def locations(rotor, names: tuple[str, ...]) -> dict[str, np.ndarray]:
+    """Placements of the output nodes (support or mass names; empty: every support)."""
+    names = names or tuple(s.name for s in rotor.model.supports)
+    return {n: rotor.placement(rotor.location(n)) for n in names}
+
+
+def run(ctx: AnalysisContext, options: Options) -> dict:
+    from rotordesign.model.assembly import assemble, rotor_system
+    from rotordesign.plots.branches import plot_frc
+
+    start = time.perf_counter()
+    rotor = assemble(ctx.model)
+    system = rotor_system(ctx.model, rotor)
+    locs = locations(rotor, tuple(ctx.nodes))
+    lo, hi = (s / RPM for s in options.speed_range_rpm)
+    ctx.progress(
+        f"hb: {system.n_dof} DOFs, {system.n_local} nonlinear coordinates, H = "
+        f"{options.n_harmonics}, {options.speed_range_rpm[0]:g}–{options.speed_range_rpm[1]:g} rpm"
+    )
+    dlam = options.max_step_rpm / (options.speed_range_rpm[1] - options.speed_range_rpm[0])
+    settings = Settings(step=options.step, step_max=options.step_max, max_dlam=dlam)
+    result = frc(
+        system, (lo, hi), locs, options.n_harmonics, options.n_time or None, settings,
+        options.stability, options.eps_limit,
+    )  # fmt: skip
+    ctx.out_dir.mkdir(parents=True, exist_ok=True)
+    write_csv(result, ctx.out_dir / "hb_frc.csv")
+    if ctx.figures:
+        fig = plot_frc(result, title=f"{ctx.model.name}: HB FRC (H = {options.n_harmonics})")
+        fig.savefig(ctx.out_dir / "hb_frc.png", dpi=120)
+    summary = summarise(result)
+    summary["time_s"] = time.perf_counter() - start
+    ctx.progress(f"hb: {len(result.speeds)} points, {len(result.folds)} folds, {result.message}")
+    return summary
+
+
+def summarise(result: FRC) -> dict:
+    stable = result.stable
+    peaks = {}
+    for j, name in enumerate(result.locations):
+        amp = np.where(stable, result.amplitudes[:, j], -np.inf)
+        i = int(np.argmax(amp)) if np.any(stable) else int(np.argmax(result.amplitudes[:, j]))
+        w = float(result.speeds[i])
+        peaks[name] = {"rpm": w * RPM, "hz": w / 2 / np.pi, "amplitude_m": float(amp[i])}
+    up, down = result.jump_speeds["up"], result.jump_speeds["down"]
+    return {
+        "status": result.status,
+        "message": result.message,
+        "n_points": int(len(result.speeds)),
+        "folds": [
+            {
+                "rpm": f.speed * RPM,
+                "hz": f.speed / 2 / np.pi,
+                "amplitude_m": f.amplitude,
+                "kind": f.kind,
+                "sweep": f.sweep,
+            }  # fmt: skip
+            for f in result.folds
+        ],
+        "bistable_rpm": [
+            [d * RPM, u * RPM] for d, u in zip(sorted(down), sorted(up), strict=False)
+        ],
+        "peak_stable": peaks,
+        "eps_max": {e: float(result.eps[:, i].max()) for i, e in enumerate(result.eps_names)},
+    }
+
+
+def combine(cases: list[tuple[dict, dict, Path]], out_dir: Path) -> dict:
+    from rotordesign.plots.branches import plot_overlay
+
+    curves = []
+    for values, _, case_dir in cases:
+        path = case_dir / "hb_frc.csv"
+        if path.exists():
+            label = ", ".join(f"{k.split('.')[-1]}={v:g}" if isinstance(v, float) else f"{k}={v}"
+                              for k, v in values.items())  # fmt: skip
+            curves.append((label or case_dir.name, read_csv(path)))
+    if not curves:
+        return {"n_curves": 0}
+    fig = plot_overlay(curves, curves[0][1].locations[0])
+    fig.savefig(out_dir / "hb_frc_overlay.png", dpi=120)
+    return {"n_curves": len(curves)}
+
+
+@dataclass(frozen=True)
+class FoldCurve:
+    """A fold continued in a force-law parameter: the boundary of the bistable region."""
+
+    params: np.ndarray  # parameter value along the curve
+    speeds: np.ndarray  # fold speed [rad/s]
+    states: np.ndarray  # HB coefficients at each fold
+    turns: tuple[tuple[float, float, str], ...]  # (parameter, speed, "cusp" | "isola")
+    turn_states: tuple[np.ndarray, ...]
+    status: str
+
+
+def fold_boundary(
+    hb: HarmonicBalance,
+    result: FRC,
+    element: str,
+    param: str,
+    p_range: tuple[float, float],
+    fold: int = 0,
+    settings: Settings | None = None,
+) -> FoldCurve:
+    """Continue fold number ``fold`` of ``result`` in a force-law parameter (e.g. the SFD ``C``).
+
+    ``hb`` is the HarmonicBalance that produced ``result``; ``p_range`` starts at its current
+    value. Where the curve turns in the parameter, either the two folds of a bistable region
+    meet and the region ends ("cusp"), or the branch is singular there and the upper branch
+    detaches as an isola ("isola": bistability may survive, off the traced branch).
+    """
+    f = result.folds[fold]
+    lo, hi = result.speeds.min(), result.speeds.max()
+    p0 = hb.params[hb.param_index(element, param)]
+    if not np.isclose(p_range[0], p0):
+        raise ValueError(f"p_range must start at the FRC's {param} = {p0:g}")
+    curve = trace_fold_curve(
+        hb.with_parameter(element, param), result.states[f.index], f.speed, p_range,
+        x_scale=result.x_scale, lam_scale=hi - lo, p_scale=abs(p_range[1] - p_range[0]),
+        settings=settings,
+    )  # fmt: skip
+    return FoldCurve(
+        params=curve.lam,
+        speeds=curve.x[:, -1],
+        states=curve.x[:, :-1],
+        turns=tuple(
+            (float(c.lam), float(c.x[-1]), kind)
+            for c, kind in zip(curve.folds, curve.extra["turn_kinds"], strict=True)
+        ),
+        turn_states=tuple(c.x[:-1] for c in curve.folds),
+        status=curve.status.name,
+    )

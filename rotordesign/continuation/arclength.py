@@ -1,0 +1,212 @@
+"""Pseudo-arclength continuation of R(x, λ) = 0: predictor–corrector with step control.
+
+Knows a residual protocol only (:class:`Problem`), not harmonic balance. Works in scaled variables
+y = (x / x_scale, λ / λ_scale) with residual R / r_scale, so that amplitudes of 1e-5 m and speeds of
+500 rad/s weigh alike. Every corrector iterate is checked for finiteness and for the residual; a
+``check(x, λ)`` callback may stop the branch with a reason (e.g. an ε limit).
+"""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+
+class Problem(Protocol):
+    def residual(self, x: np.ndarray, lam: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """R, ∂R/∂x, ∂R/∂λ."""
+        ...
+
+
+class Status(enum.Enum):
+    COMPLETED = "reached the end of the parameter range"
+    STOPPED = "stopped by the validity check"
+    STEP_TOO_SMALL = "step size fell below step_min (corrector kept failing)"
+    MAX_STEPS = "max_steps reached before the end of the range"
+
+
+@dataclass(frozen=True)
+class Settings:
+    step: float = 0.01  # initial arclength step, scaled units (λ range ≈ 1)
+    step_min: float = 1e-7
+    step_max: float = 0.05
+    max_steps: int = 5000
+    tol: float = 1e-10  # scaled residual (relative to r_scale)
+    max_iter: int = 10
+    fast_iter: int = 3  # corrector iterations at or below which the step grows
+    grow: float = 1.5
+    shrink: float = 0.5
+    max_turn_deg: float = 20.0  # reject a step whose tangent turns more than this
+    max_dlam: float = np.inf  # largest λ increment per step, scaled (λ range = 1)
+
+
+@dataclass(frozen=True)
+class Fold:
+    index: int  # position of the fold point in the branch arrays
+    x: np.ndarray
+    lam: float
+    kind: str  # "max" (λ has a local maximum along the branch) or "min"
+
+
+@dataclass(frozen=True)
+class Branch:
+    x: np.ndarray  # (n_points, n)
+    lam: np.ndarray  # (n_points,)
+    tangent_lam: np.ndarray  # λ component of the unit scaled tangent at each point
+    folds: tuple[Fold, ...]
+    status: Status
+    message: str = ""
+    iterations: int = 0  # total corrector iterations
+    extra: dict = field(default_factory=dict)
+
+
+class Scaled:
+    """The problem seen in scaled variables y = (x/xs, λ/ls), residual R/rs."""
+
+    def __init__(self, problem: Problem, x_scale, lam_scale: float, r_scale):
+        self.problem, self.ls = problem, float(lam_scale)
+        self.xs = np.asarray(x_scale, dtype=float)
+        self.rs = np.asarray(r_scale, dtype=float)
+
+    def split(self, y: np.ndarray) -> tuple[np.ndarray, float]:
+        return y[:-1] * self.xs, float(y[-1] * self.ls)
+
+    def join(self, x: np.ndarray, lam: float) -> np.ndarray:
+        return np.append(x / self.xs, lam / self.ls)
+
+    def eval(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        x, lam = self.split(y)
+        R, Jx, Jl = self.problem.residual(x, lam)
+        J = np.column_stack([Jx * self.xs, Jl * self.ls]) / np.reshape(self.rs, (-1, 1))
+        return R / self.rs, J
+
+    def tangent(self, J: np.ndarray, previous: np.ndarray) -> np.ndarray:
+        t = np.linalg.solve(np.vstack([J, previous]), np.append(np.zeros(J.shape[0]), 1.0))
+        t /= np.linalg.norm(t)
+        return t if t @ previous > 0 else -t
+
+    def correct(self, y_pred: np.ndarray, t: np.ndarray, settings: Settings):
+        """Newton on [R(y); tᵀ(y − y_pred)] = 0. Returns (y, J, iterations) or None.
+
+        A point is accepted only on its own evaluated residual (finite, below tol; or below
+        10·tol once the Newton update has stalled at round-off), never on a predicted one.
+        """
+        y, stalled = y_pred.copy(), False
+        for it in range(settings.max_iter + 1):
+            try:
+                R, J = self.eval(y)
+            except (RuntimeError, ValueError, np.linalg.LinAlgError):
+                return None
+            if not (np.all(np.isfinite(R)) and np.all(np.isfinite(J))):
+                return None
+            res = np.max(np.abs(R), initial=0.0)
+            if res < settings.tol or (stalled and res < 10 * settings.tol):
+                return y, J, max(it, 1)
+            dy = np.linalg.solve(np.vstack([J, t]), -np.append(R, t @ (y - y_pred)))
+            if not np.all(np.isfinite(dy)):
+                return None
+            y = y + dy
+            stalled = np.max(np.abs(dy)) < 1e-3 * settings.tol**0.5
+        return None
+
+
+def newton_fixed(problem: Problem, x0: np.ndarray, lam: float, r_scale=1.0, tol=1e-10, max_iter=30):
+    """Solve R(x, λ) = 0 at fixed λ; raises RuntimeError with the last residual if it fails."""
+    x = np.array(x0, dtype=float)
+    res = np.inf
+    for _ in range(max_iter):
+        R, Jx, _ = problem.residual(x, lam)
+        res = np.max(np.abs(R / r_scale)) if R.size else 0.0
+        if not np.isfinite(res):
+            break
+        if res < tol:
+            return x
+        x = x - np.linalg.solve(Jx, R)
+    raise RuntimeError(f"Newton at fixed parameter {lam:.6g} failed (scaled residual {res:.3g})")
+
+
+def trace(
+    problem: Problem,
+    x0: np.ndarray,
+    lam_range: tuple[float, float],
+    x_scale,
+    lam_scale: float | None = None,
+    r_scale=None,
+    settings: Settings = Settings(),
+    check: Callable[[np.ndarray, float], str | None] | None = None,
+    on_point: Callable[[float], None] | None = None,
+) -> Branch:
+    """Trace the branch from λ = lam_range[0] towards lam_range[1] (either order), x0 a guess.
+
+    Points outside the λ interval end the branch (the last point lands exactly on the bound).
+    """
+    from rotordesign.continuation.folds import refine_fold
+
+    lam0, lam1 = map(float, lam_range)
+    lo, hi = min(lam0, lam1), max(lam0, lam1)
+    ls = lam_scale or (hi - lo)
+    rs = x_scale if r_scale is None else r_scale
+    S = Scaled(problem, x_scale, ls, rs)
+    x = newton_fixed(problem, x0, lam0, rs, settings.tol)
+    y = S.join(x, lam0)
+    t = S.tangent(S.eval(y)[1], np.append(np.zeros(x.size), np.sign(lam1 - lam0) or 1.0))
+    ys, ts, folds = [y], [t], []
+    h, status, message, total_it = settings.step, Status.MAX_STEPS, "", 0
+    while len(ys) < settings.max_steps:
+        h = min(h, max(settings.max_dlam / max(abs(t[-1]), 1e-12), settings.step_min))
+        out = S.correct(y + h * t, t, settings)
+        if out is not None:
+            y_new, J_new, it = out
+            t_new = S.tangent(J_new, t)
+            if t_new @ t < np.cos(np.radians(settings.max_turn_deg)):
+                out = None
+        if out is None:
+            h *= settings.shrink
+            if h < settings.step_min:
+                status = Status.STEP_TOO_SMALL
+                message = f"corrector failed near λ = {S.split(y)[1]:.6g}"
+                break
+            continue
+        total_it += it
+        lam_new = S.split(y_new)[1]
+        if lam_new > hi or lam_new < lo:  # land on the bound at fixed λ, then stop
+            bound = hi if lam_new > hi else lo
+            frac = (bound - S.split(y)[1]) / (lam_new - S.split(y)[1])
+            xb = newton_fixed(problem, S.split(y + frac * (y_new - y))[0], bound, rs, settings.tol)
+            ys.append(S.join(xb, bound))
+            ts.append(t_new)
+            status = Status.COMPLETED
+            break
+        if check is not None:
+            reason = check(*S.split(y_new))
+            if reason:
+                status, message = Status.STOPPED, reason
+                break
+        if np.sign(t_new[-1]) != np.sign(t[-1]) and t[-1] != 0:
+            yf, tf = refine_fold(S, y, t, h, settings)
+            folds.append(Fold(len(ys), *S.split(yf), "max" if t[-1] > 0 else "min"))
+            ys.append(yf)
+            ts.append(tf)
+        ys.append(y_new)
+        ts.append(t_new)
+        if on_point is not None:
+            on_point(lam_new)
+        y, t = y_new, t_new
+        if it <= settings.fast_iter:
+            h = min(h * settings.grow, settings.step_max)
+        elif it > settings.max_iter // 2:
+            h = max(h * settings.shrink, settings.step_min)
+    Y = np.array(ys)
+    return Branch(
+        x=Y[:, :-1] * S.xs,
+        lam=Y[:, -1] * ls,
+        tangent_lam=np.array([tt[-1] for tt in ts]),
+        folds=tuple(folds),
+        status=status,
+        message=message or status.value,
+        iterations=total_it,
+    )

@@ -1,0 +1,253 @@
+"""Frequency-response curves by HB + continuation: the driver, its result, and a CSV writer."""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from rotordesign.continuation.arclength import Scaled, Settings, trace
+from rotordesign.continuation.folds import locate_between
+from rotordesign.hb.residual import HarmonicBalance, orbit_amplitude
+from rotordesign.system import SecondOrderSystem
+
+RPM = 30.0 / np.pi  # rad/s → rpm
+
+
+@dataclass(frozen=True)
+class FoldPoint:
+    speed: float  # [rad/s]
+    amplitude: float  # at the first requested location [m]
+    kind: str  # "jump-down" or "jump-up": what the response does when a sweep passes the fold
+    sweep: str  # "up" if reached by increasing speed (speed maximum of the branch), else "down"
+    index: int  # position in the branch arrays
+    landing: float = float("nan")  # amplitude [m] the jump lands on (nan: outside the range)
+
+
+@dataclass(frozen=True)
+class FRC:
+    speeds: np.ndarray  # [rad/s], along the branch (not monotonic across folds)
+    states: np.ndarray  # HB coefficient vectors, (n_points, n_unknowns)
+    locations: tuple[str, ...]
+    amplitudes: np.ndarray  # max orbit radius [m], (n_points, n_locations)
+    eps_names: tuple[str, ...]
+    eps: np.ndarray  # max ε over the period per SFD, (n_points, n_sfd)
+    stable: np.ndarray  # bool per point
+    folds: tuple[FoldPoint, ...]
+    n_harmonics: int
+    status: str
+    message: str
+    x_scale: float = 1.0  # the scaling continuation used for the HB unknowns [m]
+
+    def amplitude(self, location: str) -> np.ndarray:
+        return self.amplitudes[:, self.locations.index(location)]
+
+    @property
+    def jump_speeds(self) -> dict[str, list[float]]:
+        """Speeds [rad/s] where a sweep up / down jumps."""
+        return {
+            "up": [f.speed for f in self.folds if f.sweep == "up"],
+            "down": [f.speed for f in self.folds if f.sweep == "down"],
+        }
+
+
+def frc(
+    system: SecondOrderSystem,
+    speed_range: tuple[float, float],
+    locations: dict[str, np.ndarray],
+    n_harmonics: int = 5,
+    n_time: int | None = None,
+    settings: Settings | None = None,
+    stability: str = "segments",
+    eps_limit: float = 0.95,
+    x_scale: float | None = None,
+    hb: HarmonicBalance | None = None,
+) -> FRC:
+    """Trace the FRC over ``speed_range`` [rad/s]; amplitudes at ``locations`` (name → (n, 1|2)).
+
+    ``stability``: "all" (Floquet at every point), "segments" (between folds, bisecting on a
+    change; see :func:`rotordesign.stability.label_branch`) or "none" (all flagged unstable-unknown
+    = False). The branch stops, with a clear message, where any SFD's ε exceeds ``eps_limit``.
+    """
+    from rotordesign import stability as st
+
+    hb = hb or HarmonicBalance(system, n_harmonics, n_time)
+    settings = settings or Settings()
+    w0, w1 = speed_range
+    if x_scale is None:
+        guesses = [np.abs(hb.linear_guess(w)).max(initial=0.0) for w in np.linspace(w0, w1, 9)]
+        x_scale = float(np.sqrt(np.mean(np.square(guesses)))) or 1.0
+
+    def check(x: np.ndarray, w: float) -> str | None:
+        for name, value in hb.max_measures(x).items():
+            if value >= eps_limit:
+                return (
+                    f"{name}: ε = {value:.4f} ≥ limit {eps_limit:g} at {w * RPM:.1f} rpm; "
+                    "branch stopped (raise C or eps_limit < 1)"
+                )
+        return None
+
+    x0 = hb.solve(w0)
+    branch = trace(hb, x0, (w0, w1), x_scale=x_scale, settings=settings, check=check)
+    n = branch.lam.size
+    names = tuple(locations)
+    amps = np.zeros((n, len(names)))
+    if names:  # one recovery per point for all locations
+        P = np.hstack(
+            [np.asarray(locations[m], dtype=float).reshape(system.n_dof, -1) for m in names]
+        )
+        cols = np.cumsum([0] + [np.asarray(locations[m]).reshape(system.n_dof, -1).shape[1]
+                                for m in names])  # fmt: skip
+        for i in range(n):
+            ph = hb.response(branch.x[i], branch.lam[i], P)
+            amps[i] = [
+                orbit_amplitude(ph[:, a:b]) for a, b in zip(cols[:-1], cols[1:], strict=True)
+            ]
+    measures = [hb.max_measures(x) for x in branch.x]
+    eps_names = tuple(measures[0]) if measures else ()
+    eps = np.array([[m[e] for e in eps_names] for m in measures]).reshape(n, len(eps_names))
+    fold_idx = [f.index for f in branch.folds]
+    if stability == "none":
+        stable = np.zeros(n, dtype=bool)
+    else:
+        hb_st = hb  # large models: Floquet on low modes + attachment modes (see stability.py)
+        if system.n_dof > st.DENSE_LIMIT:
+            reduced = st.reduced_system(system, max(w0, w1), hb.n_harmonics)
+            hb_st = st.StabilityModel(reduced, reduced.placement, hb.k, hb.n_harmonics, hb.basis)
+        stable = st.label_branch(
+            lambda i: st.is_stable(st.floquet_multipliers(hb_st, branch.x[i], branch.lam[i])),
+            n,
+            fold_idx,
+            mode=stability,
+        )
+    primary = amps[:, 0] if names else np.zeros(n)
+    folds = tuple(
+        FoldPoint(
+            speed=float(f.lam),
+            amplitude=float(primary[f.index]),
+            kind=kind,
+            sweep="up" if f.kind == "max" else "down",
+            index=f.index,
+            landing=landing,
+        )
+        for f in branch.folds
+        for kind, landing in [_jump(branch.lam, primary, stable, f.index)]
+    )
+    return FRC(
+        branch.lam, branch.x, names, amps, eps_names, eps, stable, folds,
+        hb.n_harmonics, branch.status.name, branch.message, x_scale,
+    )  # fmt: skip
+
+
+def refine_peak(
+    hb: HarmonicBalance,
+    result: FRC,
+    placement: np.ndarray,
+    index: int | None = None,
+    settings: Settings | None = None,
+) -> tuple[float, float]:
+    """(speed [rad/s], amplitude [m]) of the amplitude maximum at ``placement`` on the branch.
+
+    ``index`` picks the branch point nearest the wanted local maximum (default: the largest
+    sampled amplitude); the maximum is refined on the branch as the zero of dA/ds.
+    """
+    settings = settings or Settings()
+    lo, hi = result.speeds.min(), result.speeds.max()
+    S = Scaled(hb, result.x_scale, hi - lo, result.x_scale)
+    amp = lambda y: orbit_amplitude(hb.response(*S.split(y), placement))  # noqa: E731
+    a = np.array([amp(S.join(x, w)) for x, w in zip(result.states, result.speeds, strict=True)])
+    i = int(np.argmax(a)) if index is None else index
+    ys = [S.join(result.states[j], result.speeds[j]) for j in (i - 1, i, i + 1)]
+    d = 1e-6
+    slope = lambda y, t: (amp(y + d * t) - amp(y - d * t)) / (2 * d)  # noqa: E731
+    y, _ = locate_between(S, ys[0], ys[2], settings, slope, tol=1e-14)
+    return S.split(y)[1], amp(y)
+
+
+def _jump(speeds, amps, stable, i: int) -> tuple[str, float]:
+    """Where a sweep lands past fold i: the nearest (in arclength) stable point at that speed."""
+    wf, best = speeds[i], None
+    for j in range(len(speeds) - 1):
+        if j in (i - 1, i) or (speeds[j] - wf) * (speeds[j + 1] - wf) > 0:
+            continue
+        s = (wf - speeds[j]) / (speeds[j + 1] - speeds[j]) if speeds[j + 1] != speeds[j] else 0.0
+        a = amps[j] + s * (amps[j + 1] - amps[j])
+        rank = (not (stable[j] and stable[j + 1]), abs(j - i))
+        if best is None or rank < best[0]:
+            best = (rank, a)
+    if best is None:
+        return "jump", float("nan")  # the landing branch is outside the traced range
+    return ("jump-up" if best[1] > amps[i] else "jump-down"), float(best[1])
+
+
+def write_csv(result: FRC, path: Path) -> Path:
+    """One row per branch point: speed [rpm, Hz], amplitude per location [m], ε, stable, fold."""
+    fold_at = {f.index: f for f in result.folds}
+    path = Path(path)
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(
+            ["speed_rpm", "speed_hz"]
+            + [f"amplitude_{m}_m" for m in result.locations]
+            + [f"eps_{e}" for e in result.eps_names]
+            + ["stable", "fold"]
+        )
+        for i, speed in enumerate(result.speeds):
+            fold = fold_at.get(i)
+            w.writerow(
+                [f"{speed * RPM:.6f}", f"{speed / (2 * np.pi):.6f}"]
+                + [f"{a:.9e}" for a in result.amplitudes[i]]
+                + [f"{e:.6f}" for e in result.eps[i]]
+                + [int(result.stable[i]), f"{fold.kind} (sweep {fold.sweep})" if fold else ""]
+            )
+    return path
+
+
+def harmonic_convergence(
+    system: SecondOrderSystem,
+    speed: float,
+    placement: np.ndarray,
+    harmonics: tuple[int, ...] = (1, 3, 5, 7),
+    x0: np.ndarray | None = None,
+    n_time: int | None = None,
+) -> list[tuple[int, float, np.ndarray]]:
+    """Amplitude at ``placement`` at one speed [rad/s] for each harmonic count H.
+
+    Each H starts from the previous solution (padded with zero harmonics), so all stay on the
+    branch that ``x0`` (a solution or guess for the first H) selects. Returns (H, amplitude, x).
+    """
+    out, prev = [], x0
+    for H in harmonics:
+        hb = HarmonicBalance(system, H, n_time)
+        guess = None
+        if prev is not None:
+            guess = np.zeros(hb.n_unknowns)
+            m = min(prev.size, guess.size)
+            guess[:m] = prev[:m]
+        x = hb.solve(speed, guess)
+        out.append((H, orbit_amplitude(hb.response(x, speed, placement)), x))
+        prev = x
+    return out
+
+
+def read_csv(path: Path) -> FRC:
+    """An FRC back from :func:`write_csv` (no HB states: ``states`` is empty)."""
+    with Path(path).open() as fh:
+        rows = list(csv.reader(fh))
+    head, body = rows[0], rows[1:]
+    locs = tuple(h[len("amplitude_") : -2] for h in head if h.startswith("amplitude_"))
+    epss = tuple(h[len("eps_") :] for h in head if h.startswith("eps_"))
+    speeds = np.array([float(r[0]) / RPM for r in body])
+    amps = np.array([[float(v) for v in r[2 : 2 + len(locs)]] for r in body]).reshape(-1, len(locs))
+    e0 = 2 + len(locs)
+    eps = np.array([[float(v) for v in r[e0 : e0 + len(epss)]] for r in body])
+    stable = np.array([r[e0 + len(epss)] == "1" for r in body])
+    folds = []
+    for i, r in enumerate(body):
+        if r[-1]:
+            kind, sweep = r[-1].split(" (sweep ")
+            folds.append(FoldPoint(speeds[i], amps[i, 0], kind, sweep.rstrip(")"), i))
+    return FRC(speeds, np.zeros((len(body), 0)), locs, amps, epss, eps.reshape(len(body), -1),
+               stable, tuple(folds), 0, "", "")  # fmt: skip

@@ -1,0 +1,282 @@
+"""Harmonic balance residual, condensed exactly onto the nonlinear local coordinates.
+
+At harmonic h the linear structure is the dynamic stiffness
+``D_h(Ω) = K − (hΩ)² M + i hΩ (C + Ω G)``; with ``u = Bᵀ q`` the local coordinates of all
+nonlinear elements, the exact condensation is
+
+    U_h = H_h(Ω) F_nl,h(U) + U_ext,h(Ω),   H_h = Bᵀ D_h⁻¹ B,   U_ext,h = Bᵀ D_h⁻¹ F_h,
+
+so the unknowns are k_total × (2H+1) Fourier coefficients (layout in :mod:`.fourier`). The
+residual ``R = X − H F_nl(X) − U_ext`` is in displacement units. H_h and dH_h/dΩ come from one
+sparse LU per harmonic (numeric); F_nl and its Jacobians come from one CasADi AFT Function (AD).
+The full response anywhere is recovered as ``q_h = D_h⁻¹ (F_h + B F_nl,h)``.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from rotordesign.hb.fourier import FourierBasis, aft_expression, basis_matrix
+from rotordesign.hb.receptance import LinearStructure, place
+from rotordesign.system import SecondOrderSystem
+
+
+class HarmonicBalance:
+    """HB of a :class:`SecondOrderSystem` with synchronous excitation at the spin speed Ω.
+
+    ``n_time`` defaults to 8H + 8 samples (alias-free for cubic terms, with margin for the SFD's
+    non-polynomial force; raise it for ε near 1 and check with a convergence study).
+    """
+
+    def __init__(self, system: SecondOrderSystem, n_harmonics: int = 5, n_time: int | None = None):
+        self.system = system
+        self.basis = FourierBasis(n_harmonics, n_time or 8 * n_harmonics + 8)
+        self.k = system.n_local
+        self.B = np.asarray(system.placement, dtype=float)
+        self.params = np.concatenate([e.params for e in system.nonlinear] or [np.zeros(0)])
+        self._lin = LinearStructure(system)
+        self._aft = _Buffered(self._build_aft(with_params=False)) if self.k else None
+        self._aft_p: ca.Function | None = None
+        self._measures: dict = {}
+
+    # --- sizes and bookkeeping -------------------------------------------------------------------
+    @property
+    def n_harmonics(self) -> int:
+        return self.basis.n_harmonics
+
+    @property
+    def n_unknowns(self) -> int:
+        return self.k * self.basis.n_coef
+
+    def param_index(self, element: str, name: str) -> int:
+        """Index into the stacked parameter vector ``self.params`` of ``element``'s ``name``."""
+        start = 0
+        for e in self.system.nonlinear:
+            if e.name == element:
+                return start + e.law.param_names.index(name)
+            start += e.params.size
+        raise KeyError(f"no nonlinear element {element!r}")
+
+    # --- the nonlinear part: AFT as one CasADi Function ------------------------------------------
+    def force_samples(self, U, V, P):
+        """Stacked element forces at the (k × N) samples U, V with stacked parameters P."""
+        parts, start, n = [], 0, U.shape[1]
+        for e, sl in zip(self.system.nonlinear, self.system.local_slices(), strict=True):
+            p = P[start : start + e.params.size]
+            start += e.params.size
+            parts.append(e.law.function.map(n)(U[sl, :], V[sl, :], p))
+        return ca.vertcat(*parts)
+
+    def aft_expression(self, X, speed, P):
+        """Fourier coefficients of F_nl(X) as a CasADi expression (symbolic X, Ω, P allowed)."""
+        return aft_expression(
+            self.basis, lambda U, V: self.force_samples(U, V, P), X, speed, self.k
+        )
+
+    def _build_aft(self, with_params: bool) -> ca.Function:
+        X = ca.SX.sym("X", self.n_unknowns)
+        w = ca.SX.sym("speed")
+        P = ca.SX.sym("P", self.params.size)
+        F = self.aft_expression(X, w, P)
+        outs = [ca.jacobian(F, P)] if with_params else [F, ca.jacobian(F, X), ca.jacobian(F, w)]
+        return ca.Function("aft", [X, w, P], [ca.densify(o) for o in outs])
+
+    def nonlinear_coefficients(self, x: np.ndarray, speed: float, params=None):
+        """(F_nl, ∂F_nl/∂X, ∂F_nl/∂Ω) at coefficients ``x`` and speed [rad/s]."""
+        if self.k == 0:
+            return np.zeros(0), np.zeros((0, 0)), np.zeros(0)
+        P = self.params if params is None else params
+        F, J, Jw = self._aft(x, speed, P)
+        return F.ravel(), J, Jw.ravel()
+
+    # --- the linear part: condensed receptances --------------------------------------------------
+    def receptance(self, speed: float, derivative: bool = True):
+        """Real block operators (H_op, U_ext, dH_op/dΩ, dU_ext/dΩ) on the coefficient vector."""
+        nc, k = self.basis.n_coef, self.k
+        Hop, dHop = np.zeros((nc * k, nc * k)), np.zeros((nc * k, nc * k))
+        U, dU = np.zeros(nc * k), np.zeros(nc * k)
+        for h in range(self.n_harmonics + 1):
+            Hh, Uh, dHh, dUh = self._lin.harmonic(h, speed, self.B, derivative)
+            if h == 0:
+                Hop[:k, :k], U[:k] = Hh.real, Uh.real
+                if derivative:
+                    dHop[:k, :k], dU[:k] = dHh.real, dUh.real
+                continue
+            a, b = slice((2 * h - 1) * k, 2 * h * k), slice(2 * h * k, (2 * h + 1) * k)
+            place(Hop, a, b, Hh)
+            U[a], U[b] = Uh.real, -Uh.imag
+            if derivative:
+                place(dHop, a, b, dHh)
+                dU[a], dU[b] = dUh.real, -dUh.imag
+        return Hop, U, dHop, dU
+
+    # --- the residual protocol used by continuation ----------------------------------------------
+    def residual(self, x: np.ndarray, speed: float, params=None):
+        """R(x, Ω), ∂R/∂x, ∂R/∂Ω (displacement units)."""
+        Hop, U, dHop, dU = self.receptance(speed)
+        F, J, Jw = self.nonlinear_coefficients(x, speed, params)
+        R = x - Hop @ F - U
+        return R, np.eye(x.size) - Hop @ J, -dHop @ F - Hop @ Jw - dU
+
+    def linear_guess(self, speed: float) -> np.ndarray:
+        """The response with the nonlinear forces switched off: X = U_ext(Ω)."""
+        return self.receptance(speed, derivative=False)[1]
+
+    def solve(self, speed: float, x0: np.ndarray | None = None, tol: float = 1e-10, max_iter=50):
+        """Damped Newton at fixed speed [rad/s]; checks finiteness and the residual.
+
+        Without ``x0`` it starts from rest (whose first Newton step is the response linearised
+        about the centre), then from the response with the nonlinear forces off.
+        """
+        U = self.linear_guess(speed)
+        scale = max(float(np.abs(U).max(initial=0.0)), 1e-300)
+        starts = [np.zeros(self.n_unknowns), U] if x0 is None else [np.array(x0, dtype=float)]
+        last = np.inf
+        for x in starts:
+            R = self.residual(x, speed)[0]
+            for _ in range(max_iter):
+                res = np.linalg.norm(R, np.inf) if np.all(np.isfinite(R)) else np.inf
+                if res <= tol * max(scale, np.abs(x).max(initial=0.0)):
+                    return x
+                J = self.residual(x, speed)[1]
+                dx, t = np.linalg.solve(J, -R), 1.0
+                while t > 1e-6:  # backtrack on NaN (e.g. ε ≥ 1 inside the step) or a blow-up
+                    R_new = self.residual(x + t * dx, speed)[0]
+                    if np.all(np.isfinite(R_new)) and np.linalg.norm(R_new, np.inf) < 1e3 * res:
+                        break
+                    t *= 0.5
+                else:
+                    break
+                x, R = x + t * dx, R_new
+            last = min(last, res)
+        raise RuntimeError(
+            f"HB Newton did not converge at {speed * 30 / np.pi:.2f} rpm "
+            f"(best residual {last:.3g} m against tolerance {tol * scale:.3g} m)"
+        )
+
+    # --- sensitivities for optimisers ------------------------------------------------------------
+    def param_jacobian(self, x: np.ndarray, speed: float, params=None, Hop=None) -> np.ndarray:
+        """∂R/∂P (n_x × n_params) w.r.t. the stacked force-law parameters (AD)."""
+        if self._aft_p is None:
+            self._aft_p = self._build_aft(with_params=True)
+        P = self.params if params is None else params
+        Hop = self.receptance(speed, derivative=False)[0] if Hop is None else Hop
+        return -Hop @ np.asarray(self._aft_p(x, speed, P))
+
+    def residual2(self, x: np.ndarray, speed: float, p: float, index: int):
+        """R, ∂R/∂x, ∂R/∂Ω, ∂R/∂P[index] with the stacked parameter P[index] set to ``p``."""
+        P = self.params.copy()
+        P[index] = p
+        Hop, U, dHop, dU = self.receptance(speed)
+        F, J, Jw = self.nonlinear_coefficients(x, speed, P)
+        Jp = self.param_jacobian(x, speed, P, Hop)[:, index]
+        return x - Hop @ F - U, np.eye(x.size) - Hop @ J, -dHop @ F - Hop @ Jw - dU, Jp
+
+    def with_parameter(self, element: str, name: str) -> ParameterView:
+        """A two-parameter view (speed, one force-law parameter) for fold continuation."""
+        return ParameterView(self, self.param_index(element, name))
+
+    def linear_jacobian(self, x, speed, dK=None, dM=None, dC=None, dG=None, df=None):
+        """∂R/∂θ for a linear design variable θ given ∂K/∂θ, ∂M/∂θ, ∂C/∂θ, ∂G/∂θ (n × n).
+
+        ``df`` = (∂f_cos/∂θ, ∂f_sin/∂θ) if the unbalance depends on θ. Uses
+        ∂H_h = −Bᵀ D⁻¹ ∂D D⁻¹ B and ∂U_h = Bᵀ D⁻¹ (∂F_h − ∂D D⁻¹ F_h).
+        """
+        F = self.nonlinear_coefficients(x, speed)[0]
+        k, out = self.k, np.zeros(self.n_unknowns)
+        Fh = self.basis.phasors(F, k)
+        for h in range(self.n_harmonics + 1):
+            ddH, ddU = self._lin.design_derivative(h, speed, self.B, dK, dM, dC, dG, df)
+            r = -(ddH @ Fh[h] + ddU)
+            if h == 0:
+                out[:k] = r.real
+            else:
+                out[(2 * h - 1) * k : 2 * h * k], out[2 * h * k : (2 * h + 1) * k] = r.real, -r.imag
+        return out
+
+    # --- recovery and post-processing ------------------------------------------------------------
+    def response(self, x: np.ndarray, speed: float, placement: np.ndarray) -> np.ndarray:
+        """Phasors (H+1 × m) of ``placementᵀ q`` of the full model: q_h = D_h⁻¹ (F_h + B F_nl,h)."""
+        P = np.asarray(placement, dtype=float).reshape(self.system.n_dof, -1)
+        F = self.nonlinear_coefficients(x, speed)[0] if self.k else np.zeros(0)
+        Fh = self.basis.phasors(F, self.k) if self.k else np.zeros((self.n_harmonics + 1, 0))
+        return np.stack(
+            [self._lin.recover(h, speed, self.B, Fh[h], P) for h in range(self.n_harmonics + 1)]
+        )
+
+    def local_orbit(self, x: np.ndarray, n_samples: int = 256):
+        """Local coordinates u(τ) of every element over one period, (n_samples × k_total)."""
+        tau = 2 * np.pi * np.arange(n_samples) / n_samples
+        return basis_matrix(self.n_harmonics, tau) @ x.reshape(self.basis.n_coef, self.k)
+
+    def max_measures(self, x: np.ndarray, n_samples: int = 256) -> dict[str, float]:
+        """Largest validity measure (e.g. ε) over one period, per element that has one."""
+        u, out = self.local_orbit(x, n_samples), {}
+        for e, sl in zip(self.system.nonlinear, self.system.local_slices(), strict=True):
+            if e.law.measure is not None:
+                key = (e.name, n_samples)
+                if key not in self._measures:  # building a mapped Function costs ~1 ms
+                    self._measures[key] = _Buffered(e.law.measure.map(n_samples))
+                P = np.tile(e.params[:, None], (1, n_samples))  # mapped inputs are repeated
+                vals = self._measures[key](u[:, sl].T, P)[0]
+                out[e.name] = float(np.max(vals))
+        return out
+
+
+class ParameterView:
+    """``residual2(x, Ω, p)`` of a :class:`HarmonicBalance` with one force-law parameter free."""
+
+    def __init__(self, hb: HarmonicBalance, index: int):
+        self.hb, self.index = hb, index
+
+    def residual2(self, x: np.ndarray, speed: float, p: float):
+        return self.hb.residual2(x, speed, p, self.index)
+
+
+class _Buffered:
+    """A CasADi Function called through its buffer API (~5 µs instead of ~50–150 µs per call).
+
+    Outputs are fresh numpy copies (dense, column-major reshaped), so callers may keep them.
+    """
+
+    def __init__(self, f: ca.Function):
+        self.f = f
+        self.args = [np.zeros(f.nnz_in(i)) for i in range(f.n_in())]
+        self.res = [np.zeros(f.nnz_out(i)) for i in range(f.n_out())]
+        self.shapes = [(f.size1_out(i), f.size2_out(i)) for i in range(f.n_out())]
+        self.buf, self.trigger = f.buffer()
+        for i, a in enumerate(self.args):
+            self.buf.set_arg(i, memoryview(a))
+        for i, r in enumerate(self.res):
+            self.buf.set_res(i, memoryview(r))
+
+    def __call__(self, *args):
+        for a, v in zip(self.args, args, strict=True):
+            a[:] = np.ravel(v, order="F")  # CasADi is column-major
+        self.trigger()
+        return [r.reshape(s, order="F").copy() for r, s in zip(self.res, self.shapes, strict=True)]
+
+
+def orbit_amplitude(phasors: np.ndarray, n_samples: int = 128) -> float:
+    """Shared amplitude definition: max over one period of the orbit radius √(v² + w²).
+
+    Sampled, then the best sample refined by Newton on d(r²)/dτ = 0 (exact to round-off).
+    """
+    P = np.asarray(phasors)
+    h = np.arange(P.shape[0])
+    tau = 2 * np.pi * np.arange(n_samples) / n_samples
+
+    def derivs(t):
+        e = np.exp(1j * h * t)
+        s, s1, s2 = (e @ P).real, ((1j * h * e) @ P).real, ((-(h**2) * e) @ P).real
+        return (s**2).sum(), 2 * (s * s1).sum(), 2 * (s1**2 + s * s2).sum()
+
+    r2 = ((np.exp(1j * np.outer(tau, h)) @ P).real ** 2).sum(axis=1)
+    t, best = tau[np.argmax(r2)], r2.max()
+    for _ in range(8):
+        f, f1, f2 = derivs(t)
+        if f2 >= 0 or abs(f1) <= 1e-15 * max(f, 1e-300):
+            break
+        t = t - f1 / f2
+    return float(np.sqrt(max(derivs(t)[0], best)))

@@ -1,0 +1,81 @@
+"""Frequency-response curves from HB continuation: stable solid, unstable dashed, folds marked.
+
+Functions of results only (no solver imports); x in rpm, y in µm.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from matplotlib.figure import Figure  # object API: no pyplot state, no backend change
+
+RPM = 30.0 / np.pi
+
+
+def _runs(flags: np.ndarray):
+    """(start, stop) index pairs of constant stability, each run sharing its end point."""
+    start = 0
+    for i in range(1, len(flags) + 1):
+        if i == len(flags) or flags[i] != flags[start]:
+            yield start, min(i + 1, len(flags)), bool(flags[start])
+            start = i
+
+
+def plot_frc(result, locations: Sequence[str] | None = None, ax=None, title: str = "",
+             label_prefix: str = "", color=None, annotate: bool = True):  # fmt: skip
+    """Draw the FRC of ``result`` (an :class:`rotordesign.hb.FRC`) for each location."""
+    if ax is None:
+        ax = Figure(figsize=(8, 4.8), layout="constrained").subplots()
+    rpm, stable = result.speeds * RPM, np.asarray(result.stable, dtype=bool)
+    for j, name in enumerate(locations or result.locations):
+        amp = result.amplitude(name) * 1e6
+        c = color or f"C{j}"
+        for a, b, st in _runs(stable):
+            ax.plot(rpm[a:b], amp[a:b], "-" if st else "--", color=c, lw=1.6 if st else 1.2,
+                    label=f"{label_prefix}{name}" if a == 0 else None)  # fmt: skip
+        for f in result.folds:
+            ax.plot(f.speed * RPM, amp[f.index], "o", ms=5, mfc="none", color=c)
+            if annotate and j == 0 and np.isfinite(f.landing):
+                ax.annotate(
+                    "", xy=(f.speed * RPM, f.landing * 1e6), xytext=(f.speed * RPM, amp[f.index]),
+                    arrowprops={"arrowstyle": "->", "color": "0.3", "ls": ":"},
+                )  # fmt: skip
+                ax.annotate(
+                    f"{f.kind} (sweep {f.sweep})\n{f.speed * RPM:.0f} rpm",
+                    xy=(f.speed * RPM, amp[f.index]), xytext=(6, 6 if f.sweep == "up" else -22),
+                    textcoords="offset points", fontsize=8,
+                )  # fmt: skip
+    ax.set_xlabel("spin speed [rpm]")
+    ax.set_ylabel("amplitude (max orbit radius) [µm]")
+    ax.grid(True, alpha=0.3)
+    ax.plot([], [], "k-", label="stable")
+    ax.plot([], [], "k--", label="unstable")
+    ax.plot([], [], "ko", mfc="none", label="fold")
+    ax.legend(fontsize=8)
+    if title:
+        ax.set_title(title)
+    return ax.figure
+
+
+def plot_overlay(curves: Sequence[tuple[str, object]], location: str, title: str = ""):
+    """Several FRCs (label, result) at one location, e.g. one per SFD clearance."""
+    fig = Figure(figsize=(8, 4.8), layout="constrained")
+    ax = fig.subplots()
+    for i, (label, result) in enumerate(curves):
+        plot_frc(result, [location], ax=ax, label_prefix=f"{label}: ", color=f"C{i}",
+                 annotate=False)  # fmt: skip
+    ax.set_title(title or f"FRC at {location}")
+    return fig
+
+
+def plot_fold_curve(p_values: np.ndarray, speeds: np.ndarray, p_label: str, title: str = ""):
+    """Fold speeds against a second parameter: the boundary of the bistable region."""
+    fig = Figure(figsize=(6, 4.5), layout="constrained")
+    ax = fig.subplots()
+    ax.plot(p_values, np.asarray(speeds) * RPM, "-", color="C3")
+    ax.set_xlabel(p_label)
+    ax.set_ylabel("fold speed [rpm]")
+    ax.grid(True, alpha=0.3)
+    ax.set_title(title or "fold curve (boundary of the bistable region)")
+    return fig

@@ -1,0 +1,92 @@
+"""Pseudo-arclength continuation on algebraic problems with known folds (no HB involved)."""
+
+import numpy as np
+
+from rotordesign.continuation import Settings, Status, trace
+
+
+class Cubic:
+    """R(x, λ) = (x/a)³ − x/a − (λ − λ0)/b: folds at x/a = ±1/√3, λ = λ0 ∓ 2b/(3√3) (analytic)."""
+
+    def __init__(self, a=1.0, lam0=0.0, b=1.0, nan_above=None):
+        self.a, self.lam0, self.b, self.nan_above = a, lam0, b, nan_above
+        self.calls = 0
+
+    def residual(self, x, lam):
+        self.calls += 1
+        z = x[0] / self.a
+        R = np.array([z**3 - z - (lam - self.lam0) / self.b])
+        if self.nan_above is not None and z > self.nan_above:
+            R = np.array([np.nan])
+        return R, np.array([[(3 * z**2 - 1) / self.a]]), np.array([-1.0 / self.b])
+
+
+def _root(p, lam):
+    roots = np.roots([1, 0, -1, -(lam - p.lam0) / p.b])
+    return p.a * roots[np.isreal(roots)].real.min()
+
+
+def test_s_curve_folds_exact_and_range_end():
+    """Both folds of the S-curve to 1e-10 against the analytic turning points."""
+    p = Cubic()
+    br = trace(p, np.array([_root(p, -1.0)]), (-1.0, 1.0), x_scale=1.0)
+    assert br.status is Status.COMPLETED
+    lam_f = 2 / (3 * np.sqrt(3))
+    assert [f.kind for f in br.folds] == ["max", "min"]
+    assert abs(br.folds[0].lam - lam_f) < 1e-10 and abs(br.folds[1].lam + lam_f) < 1e-10
+    assert abs(br.folds[0].x[0] + 1 / np.sqrt(3)) < 1e-5  # x at a fold is O(√tol) sensitive
+    assert br.lam[-1] == 1.0  # landed exactly on the bound
+    R = [p.residual(x, lam)[0][0] for x, lam in zip(br.x, br.lam, strict=True)]
+    assert np.max(np.abs(R)) < 1e-9
+
+
+def test_scaling_handles_micrometres_next_to_hundreds_of_rad_per_s():
+    """Same S-curve with x ~ 1e-5 m and λ ~ 500 rad/s: folds at λ0 ± 2b/(3√3) to 1e-9 relative."""
+    p = Cubic(a=1e-5, lam0=500.0, b=20.0)
+    br = trace(p, np.array([_root(p, 480.0)]), (480.0, 520.0), x_scale=1e-5)
+    assert br.status is Status.COMPLETED and len(br.folds) == 2
+    lam_f = 2 * 20.0 / (3 * np.sqrt(3))
+    assert abs(br.folds[0].lam - (500 + lam_f)) < 1e-9 * 500
+    assert abs(br.folds[1].lam - (500 - lam_f)) < 1e-9 * 500
+    assert len(br.lam) < 400
+
+
+def test_non_finite_residual_is_never_accepted():
+    """A residual that turns NaN must stop the branch with a status, not leak NaN into it."""
+    p = Cubic(nan_above=0.2)
+    br = trace(p, np.array([_root(p, -1.0)]), (-1.0, 1.0), x_scale=1.0)
+    assert br.status is Status.STEP_TOO_SMALL
+    assert np.all(np.isfinite(br.x)) and np.all(br.x[:, 0] <= 0.2)
+
+
+def test_check_callback_stops_with_its_reason():
+    p = Cubic()
+    stop = lambda x, lam: "λ beyond 0.1" if lam > 0.1 else None  # noqa: E731
+    br = trace(p, np.array([_root(p, -1.0)]), (-1.0, 1.0), x_scale=1.0, check=stop)
+    assert br.status is Status.STOPPED and br.message == "λ beyond 0.1"
+    assert br.lam.max() <= 0.1
+
+
+def test_step_control_grows_on_easy_branches():
+    """A straight branch (R = x − λ) needs few steps: the step grows to step_max."""
+
+    class Line:
+        def residual(self, x, lam):
+            return x - lam, np.eye(1), np.array([-1.0])
+
+    s = Settings(step=1e-3, step_max=0.1)
+    br = trace(Line(), np.zeros(1), (0.0, 1.0), x_scale=1.0, settings=s)
+    assert br.status is Status.COMPLETED and len(br.lam) < 40
+
+
+def test_max_dlam_limits_the_parameter_step():
+    """Speed resolution: no step moves λ by more than max_dlam (scaled), even on a flat branch."""
+
+    class Line:
+        def residual(self, x, lam):
+            return x - lam, np.eye(1), np.array([-1.0])
+
+    s = Settings(step_max=0.5, max_dlam=0.02)
+    br = trace(Line(), np.zeros(1), (0.0, 1.0), x_scale=1e3, settings=s)
+    assert br.status is Status.COMPLETED
+    assert np.max(np.diff(br.lam)) <= 0.02 + 1e-12 and len(br.lam) >= 51

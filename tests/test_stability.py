@@ -1,0 +1,126 @@
+"""Floquet multipliers: exact discrete values for linear systems, sparse = dense path, labelling."""
+
+import casadi as ca
+import numpy as np
+import pytest
+
+import rotordesign.stability as stab
+from rotordesign.forces import cubic_support_law
+from rotordesign.hb import HarmonicBalance
+from rotordesign.stability import floquet_multipliers, is_stable, label_branch
+from rotordesign.system import Excitation, ForceLaw, NonlinearElement, SecondOrderSystem
+
+
+def _oscillator(m=2.0, c=0.3, k=50.0, nonlinear=()):
+    return SecondOrderSystem(
+        np.eye(1) * m, np.eye(1) * c, np.zeros((1, 1)), np.eye(1) * k,
+        Excitation(np.array([1.0]), np.array([0.0]), power=0), nonlinear,
+    )  # fmt: skip
+
+
+def test_linear_oscillator_multipliers():
+    """LTI: μ = e^{λT} with λ the roots of m s² + c s + k (analytic). The exponential rule is
+    exact (1e-12); the trapezoidal one is ((1 + hλ/2)/(1 − hλ/2))^N exactly (1e-10)."""
+    m, c, k, speed, N = 2.0, 0.3, 50.0, 3.0, 128
+    hb = HarmonicBalance(_oscillator(m, c, k), 1)
+    lam, T = np.roots([m, c, k]), 2 * np.pi / speed
+    mu = np.sort_complex(floquet_multipliers(hb, np.zeros(0), speed, 16, False, "exponential"))
+    assert np.max(np.abs(mu - np.sort_complex(np.exp(lam * T)))) < 1e-12
+    mu = np.sort_complex(floquet_multipliers(hb, np.zeros(0), speed, N, False, "trapezoid"))
+    h = T / N
+    cayley = np.sort_complex(((1 + h * lam / 2) / (1 - h * lam / 2)) ** N)
+    assert np.max(np.abs(mu - cayley)) < 1e-10
+    assert is_stable(mu)
+
+
+def test_negative_damping_is_unstable():
+    hb = HarmonicBalance(_oscillator(c=-0.1), 1)
+    assert not is_stable(floquet_multipliers(hb, np.zeros(0), 3.0))
+
+
+def _chain(n):
+    """A fixed–free spring–mass chain with a gyroscopic-like skew coupling and a cubic spring."""
+    K = (
+        np.diag(np.full(n, 2e4))
+        - np.diag(np.full(n - 1, 1e4), 1)
+        - np.diag(np.full(n - 1, 1e4), -1)
+    )
+    K[-1, -1] = 1e4
+    M = np.eye(n)
+    G = np.zeros((n, n))
+    G[0::2, 1::2][: n // 2, : n // 2] += 0.0
+    for i in range(0, n - 1, 2):
+        G[i, i + 1], G[i + 1, i] = 0.01, -0.01
+    B = np.zeros((n, 2))
+    B[n - 2, 0] = B[n - 1, 1] = 1.0
+    f = np.zeros(n)
+    f[n - 1] = 1.0
+    law = cubic_support_law()
+    el = NonlinearElement("cubic", law, [1e12], B)
+    return SecondOrderSystem(M, 0.02 * K / 1e4 + 0.1 * M, G, K, Excitation(f, 0 * f, 0), (el,))
+
+
+def test_sparse_woodbury_path_equals_dense_path(monkeypatch):
+    """The rank-k Woodbury stepping for large models gives the same multipliers as dense solves."""
+    system = _chain(62)
+    hb = HarmonicBalance(system, 3)
+    speed = 20.0
+    x = hb.solve(speed)
+    assert np.abs(x).max() > 1e-6  # the cubic term matters at this load
+    mu_sparse = np.sort_complex(floquet_multipliers(hb, x, speed, 32, False, "trapezoid"))
+    monkeypatch.setattr(stab, "DENSE_LIMIT", 1000)
+    mu_dense = np.sort_complex(floquet_multipliers(hb, x, speed, 32, False, "trapezoid"))
+    assert np.max(np.abs(mu_sparse - mu_dense)) < 1e-9
+
+
+def test_label_branch_segments_bisects_to_a_switch():
+    """A stability change inside a fold-free stretch (e.g. Neimark–Sacker) is found exactly."""
+    truth = np.array([i < 37 or i > 80 for i in range(120)])
+    calls = []
+
+    def evaluate(i):
+        calls.append(i)
+        return bool(truth[i])
+
+    folds = [60]
+    labels = label_branch(evaluate, 120, folds, mode="segments", per_segment=3)
+    expected = truth.copy()
+    expected[60] = False
+    assert np.array_equal(labels, expected)
+    assert len(set(calls)) < 30
+
+
+def test_label_branch_rejects_unknown_mode():
+    with pytest.raises(ValueError):
+        label_branch(lambda i: True, 3, mode="some")
+
+
+def test_user_law_velocity_dependent():
+    """A user CasADi law with ∂f/∂v ≠ 0 enters the variational damping: f = −c_extra v.
+
+    Reference: the linear oscillator with damping c + c_extra, whose discrete monodromy
+    multipliers are ((1 + hλ/2)/(1 − hλ/2))^N with λ the roots of m s² + (c + c_extra) s + k.
+    """
+    u, v, p = ca.SX.sym("u", 1), ca.SX.sym("v", 1), ca.SX.sym("p", 1)
+    law = ForceLaw("damper", ca.Function("d", [u, v, p], [-p * v]), ("c",))
+    el = NonlinearElement("d", law, [0.5], np.eye(1))
+    hb = HarmonicBalance(_oscillator(c=0.3, nonlinear=(el,)), 1)
+    mu = np.sort_complex(floquet_multipliers(hb, hb.solve(3.0), 3.0, 128, False, "trapezoid"))
+    lam, h = np.roots([2.0, 0.8, 50.0]), 2 * np.pi / 3.0 / 128
+    assert (
+        np.max(np.abs(mu - np.sort_complex(((1 + h * lam / 2) / (1 - h * lam / 2)) ** 128))) < 1e-10
+    )
+
+
+def test_richardson_is_fourth_order():
+    """Time-varying case (Duffing-type cubic oscillator about its HB orbit): the plain rule
+    converges as h², the extrapolated one as h⁴ (reference: 1024 extrapolated steps)."""
+    u, v, p = ca.SX.sym("u", 1), ca.SX.sym("v", 1), ca.SX.sym("p", 1)
+    law = ForceLaw("cubic1", ca.Function("f", [u, v, p], [-p * u**3]), ("k3",))
+    el = NonlinearElement("cubic", law, [40.0], np.eye(1))
+    hb = HarmonicBalance(_oscillator(nonlinear=(el,)), 5)
+    x, w = hb.solve(5.5), 5.5
+    ref = np.sort_complex(floquet_multipliers(hb, x, w, 1024))
+    err = lambda n, r: np.abs(np.sort_complex(floquet_multipliers(hb, x, w, n, r)) - ref).max()  # noqa: E731
+    assert 3.5 < err(16, False) / err(32, False) < 4.5
+    assert 12 < err(16, True) / err(32, True) < 20
