@@ -1,0 +1,161 @@
+"""Analysis ``sweep``: frequency-response curves by stepped time integration, up and down.
+
+Each speed starts from the previous speed's steady state (the paper's way of exposing
+hysteresis: in a bistable band the up and down sweeps sit on different branches). Writes
+``sweep.csv`` (direction, rpm, Hz, revolutions, converged, period, amplitude per location [m]),
+``sweep_<location>.png`` per location; the summary gives each direction's peak per location
+and the speeds where up and down differ by more than 1 % (the hysteresis band).
+``combine`` overlays the grid cases' curves per location (e.g. several clearances C).
+"""
+
+from __future__ import annotations
+
+import csv
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from rotordesign.analyses.base import AnalysisContext
+from rotordesign.analyses.time_response import RPM, make_integrator, outputs_of
+
+
+@dataclass(frozen=True)
+class Options:
+    speed_range_rpm: tuple[float, float] = (2000.0, 5000.0)
+    n_speeds: int = 61
+    directions: tuple[str, ...] = ("up", "down")
+    steps_per_revolution: int = 128
+    tol: float = 1e-4  # estimated relative error of each periodic state
+    max_revolutions: int = 300
+    max_period: int = 4
+    integrator: str = "newmark"  # "newmark" | "idas" | "cvodes"
+    newton: str = "full"
+    jit: bool = True  # Newmark: compile the step kernels to C (≈ 5 s once, ≈ 2.5× faster steps)
+    start: str = "linear"  # first speed of each direction: "linear" | "rest"
+    positions: tuple[float, ...] = ()
+
+    def __post_init__(self) -> None:
+        lo, hi = self.speed_range_rpm
+        if not 0 < lo < hi:
+            raise ValueError(f"speed_range_rpm must be increasing and positive, got {lo}, {hi}")
+        if self.n_speeds < 2:
+            raise ValueError("n_speeds must be ≥ 2")
+        bad = set(self.directions) - {"up", "down"}
+        if bad or not self.directions:
+            raise ValueError(f"directions must be drawn from 'up', 'down', got {self.directions}")
+        if self.integrator not in ("newmark", "idas", "cvodes"):
+            raise ValueError(f"integrator must be newmark, idas or cvodes: {self.integrator!r}")
+
+
+def run(ctx: AnalysisContext, options: Options) -> dict:
+    from rotordesign.integrate import SteadyStateOptions, stepped_sweep
+    from rotordesign.model.assembly import assemble, rotor_system
+
+    start = time.perf_counter()
+    rotor = assemble(ctx.model)
+    system = rotor_system(ctx.model, rotor)
+    labels, B, _ = outputs_of(ctx, rotor, options.positions)
+    lo, hi = options.speed_range_rpm
+    speeds = np.linspace(lo, hi, options.n_speeds) / RPM
+    nl = ", ".join(e.name for e in system.nonlinear) or "none (linear rotor)"
+    ctx.progress(f"sweep: {system.n_dof} DOFs, nonlinear: {nl}; {options.n_speeds} speeds "
+                 f"{lo:g}–{hi:g} rpm, {'/'.join(options.directions)}")  # fmt: skip
+    ss_opts = SteadyStateOptions(
+        steps_per_revolution=options.steps_per_revolution,
+        tol=options.tol,
+        max_revolutions=options.max_revolutions,
+        max_period=options.max_period,
+    )
+    sweeps = {}
+    integ = make_integrator(options.integrator, options.newton, options.jit)  # kernels reused
+    for d in options.directions:
+        res = stepped_sweep(system, speeds, B, d, integ, ss_opts, labels, options.start, True)
+        sweeps[d] = res.sorted()
+        unsettled = int(np.sum(~res.converged))
+        ctx.progress(f"sweep {d}: {res.revolutions.sum()} revolutions in all, "
+                     f"{unsettled} speeds not settled")  # fmt: skip
+    out = Path(ctx.out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    write_csv(out / "sweep.csv", sweeps, labels)
+    if ctx.figures:
+        from rotordesign.plots.time_plots import plot_sweep
+
+        for j, name in enumerate(labels):
+            curves = [(d, s.rpm, s.amplitudes[:, j]) for d, s in sweeps.items()]
+            plot_sweep(curves, name, f"{ctx.model.name}: stepped sweep").savefig(
+                out / f"sweep_{name}.png", dpi=120
+            )
+    return {
+        "peaks": {d: _peaks(s, labels) for d, s in sweeps.items()},
+        "hysteresis_rpm": _hysteresis(sweeps, labels),
+        "not_settled_rpm": {d: s.rpm[~s.converged].tolist() for d, s in sweeps.items()},
+        "subharmonic_rpm": {d: s.rpm[s.periods > 1].tolist() for d, s in sweeps.items()},
+        "n_dof": system.n_dof,
+        "time_s": time.perf_counter() - start,
+    }
+
+
+def _peaks(s, labels) -> dict:
+    out = {}
+    for j, name in enumerate(labels):
+        i = int(np.argmax(s.amplitudes[:, j]))
+        out[name] = {"rpm": float(s.rpm[i]), "hz": float(s.hz[i]),
+                     "amplitude_m": float(s.amplitudes[i, j])}  # fmt: skip
+    return out
+
+
+def _hysteresis(sweeps: dict, labels) -> dict:
+    """Speeds [rpm] where the up and down sweeps differ by more than 1 %, per location."""
+    if set(sweeps) != {"up", "down"}:
+        return {}
+    up, down = sweeps["up"], sweeps["down"]
+    rel = np.abs(up.amplitudes - down.amplitudes) / np.maximum(up.amplitudes, down.amplitudes)
+    return {name: up.rpm[rel[:, j] > 0.01].tolist() for j, name in enumerate(labels)}
+
+
+def write_csv(path: Path, sweeps: dict, labels) -> None:
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["direction", "rpm", "hz", "revolutions", "converged", "period"]
+                   + [f"{n}_amplitude_m" for n in labels])  # fmt: skip
+        for d, s in sweeps.items():
+            for i in range(len(s.speeds)):
+                w.writerow([d, f"{s.rpm[i]:.6g}", f"{s.hz[i]:.6g}", int(s.revolutions[i]),
+                            int(s.converged[i]), int(s.periods[i])]
+                           + [f"{a:.8g}" for a in s.amplitudes[i]])  # fmt: skip
+
+
+def read_csv(path: Path) -> dict[str, tuple[np.ndarray, dict[str, np.ndarray]]]:
+    """direction -> (rpm, {location: amplitude [m]})."""
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    head, body = rows[0], rows[1:]
+    cols = {h[: -len("_amplitude_m")]: j for j, h in enumerate(head) if h.endswith("_amplitude_m")}
+    out = {}
+    for d in dict.fromkeys(r[0] for r in body):
+        sel = np.array([[float(x) for x in r[1:]] for r in body if r[0] == d])
+        out[d] = (sel[:, 0], {n: sel[:, j - 1] for n, j in cols.items()})
+    return out
+
+
+def combine(cases: list[tuple[dict, dict, Path]], out_dir: Path) -> dict:
+    """Overlay every case's up/down curves per location (one figure per location)."""
+    from rotordesign.plots.time_plots import plot_sweep
+
+    curves: dict[str, list] = {}
+    for values, _, case_dir in cases:
+        path = Path(case_dir) / "sweep.csv"
+        if not path.exists():
+            continue
+        label = ", ".join(f"{k.split('.')[-1]}={v:g}" if isinstance(v, float) else f"{k}={v}"
+                          for k, v in values.items()) or Path(case_dir).name  # fmt: skip
+        for d, (rpm, amps) in read_csv(path).items():
+            for name, amp in amps.items():
+                curves.setdefault(name, []).append((f"{label} {d}", rpm, amp))
+    for name, cs in curves.items():
+        plot_sweep(cs, name, "stepped sweeps").savefig(
+            Path(out_dir) / f"sweep_overlay_{name}.png", dpi=120
+        )
+    return {"n_curves": max((len(c) for c in curves.values()), default=0)}

@@ -1,0 +1,153 @@
+"""Analysis ``time``: steady time response and orbits at chosen speeds (paper Figs 9, 11, 13,
+17, 21), by time integration of the nonlinear rotor until the motion is periodic.
+
+For each speed in ``speeds_rpm`` writes ``time_<rpm>rpm.csv`` (t [s], then v, w [m] per
+location over the last ``keep_revolutions`` revolutions), ``history_<rpm>rpm.csv`` (max orbit
+radius in every revolution, the transient) and ``time_<rpm>rpm.png`` (traces and orbits, SFD
+clearance circle drawn). The summary gives, per speed, whether and after how many revolutions a
+periodic state was detected, its period in revolutions (≥ 2: subharmonic, as at the paper's
+77.1 Hz bistable point) and the amplitude per location. A run that does not settle within
+``max_revolutions`` is reported as such, never as a steady state.
+"""
+
+from __future__ import annotations
+
+import csv
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from rotordesign.analyses.base import AnalysisContext
+
+RPM = 30.0 / np.pi
+
+
+@dataclass(frozen=True)
+class Options:
+    speeds_rpm: tuple[float, ...] = (3000.0,)
+    steps_per_revolution: int = 128
+    tol: float = 1e-5  # estimated relative error of the periodic state
+    max_revolutions: int = 400
+    max_period: int = 4  # longest subharmonic looked for [revolutions]
+    keep_revolutions: int = 8  # revolutions written and drawn
+    integrator: str = "newmark"  # "newmark" | "idas" | "cvodes"
+    newton: str = "full"  # Newmark: "full" | "modified"
+    jit: bool = False  # Newmark: compile the step kernels to C (≈ 5 s once, ≈ 2.5× faster steps)
+    start: str = "linear"  # "linear" (linearised harmonic response) | "rest"
+    positions: tuple[float, ...] = ()  # extra output positions [m] besides the named nodes
+
+    def __post_init__(self) -> None:
+        if not self.speeds_rpm or min(self.speeds_rpm) <= 0:
+            raise ValueError(f"speeds_rpm must be positive, got {self.speeds_rpm}")
+        if self.integrator not in ("newmark", "idas", "cvodes"):
+            raise ValueError(f"integrator must be newmark, idas or cvodes: {self.integrator!r}")
+        if self.start not in ("linear", "rest"):
+            raise ValueError(f"start must be 'linear' or 'rest', got {self.start!r}")
+
+
+def make_integrator(name: str, newton: str = "full", jit: bool = False):
+    from rotordesign.integrate import CasadiIntegrator, CasadiOptions, Newmark, NewmarkOptions
+
+    if name == "newmark":
+        return Newmark(NewmarkOptions(newton=newton, jit=jit))
+    return CasadiIntegrator(CasadiOptions(plugin=name))
+
+
+def outputs_of(ctx: AnalysisContext, rotor, positions: tuple[float, ...]):
+    """(labels, (n_dof, 2m) placement, clearances by label) of the output locations."""
+    from rotordesign.analyses.unbalance import output_locations
+
+    locs = output_locations(ctx.model, tuple(ctx.nodes), positions)
+    labels = tuple(locs)
+    xs = [rotor.location(w) if isinstance(w, str) else float(w) for w in locs.values()]
+    B = np.hstack([rotor.placement(x) for x in xs])
+    clearances = {}
+    for s in ctx.model.supports:
+        if s.sfd is not None and s.name in locs:
+            clearances[s.name] = s.sfd.C
+    return labels, B, clearances
+
+
+def run(ctx: AnalysisContext, options: Options) -> dict:
+    from rotordesign.integrate import SteadyStateOptions, linearised_start, steady_state
+    from rotordesign.model.assembly import assemble, rotor_system
+    from rotordesign.progress import progress
+
+    start = time.perf_counter()
+    rotor = assemble(ctx.model)
+    system = rotor_system(ctx.model, rotor)
+    labels, B, clearances = outputs_of(ctx, rotor, options.positions)
+    nl = ", ".join(e.name for e in system.nonlinear) or "none (linear rotor)"
+    ctx.progress(f"time: {system.n_dof} DOFs, nonlinear elements: {nl}; "
+                 f"{options.integrator}, {options.steps_per_revolution} steps/rev")  # fmt: skip
+    ss_opts = SteadyStateOptions(
+        steps_per_revolution=options.steps_per_revolution,
+        tol=options.tol,
+        max_revolutions=options.max_revolutions,
+        max_period=options.max_period,
+        keep_revolutions=options.keep_revolutions,
+    )
+    out = Path(ctx.out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    results = []
+    integ = make_integrator(options.integrator, options.newton, options.jit)  # kernels reused
+    for rpm in progress(options.speeds_rpm, len(options.speeds_rpm), "time"):
+        speed = rpm / RPM
+        q0, v0 = linearised_start(system, speed) if options.start == "linear" else (None, None)
+        ss = steady_state(system, speed, B, integ, ss_opts, q0, v0, labels)
+        tag = f"{rpm:.6g}rpm"
+        _write_trace(out / f"time_{tag}.csv", ss, labels)
+        _write_history(out / f"history_{tag}.csv", ss, labels)
+        if ctx.figures:
+            from rotordesign.plots.time_plots import plot_time_response
+
+            traces = {n: ss.y[:, 2 * j : 2 * j + 2] for j, n in enumerate(labels)}
+            state = f"period {ss.period} rev" if ss.converged else "NOT settled"
+            fig = plot_time_response(
+                ss.t, traces, clearances,
+                f"{ctx.model.name}: {rpm:.0f} rpm ({speed / (2 * np.pi):.2f} Hz), {state} "
+                f"after {ss.revolutions} revolutions",
+            )  # fmt: skip
+            fig.savefig(out / f"time_{tag}.png", dpi=120)
+        amps = ", ".join(
+            f"{n} {a * 1e6:.4g} µm" for n, a in zip(labels, ss.amplitudes, strict=True)
+        )
+        verdict = f"period {ss.period}" if ss.converged else f"not settled (error {ss.error:.2g})"
+        ctx.progress(f"time: {rpm:.0f} rpm: {verdict} after {ss.revolutions} rev; {amps}")
+        results.append(_summary(rpm, ss, labels))
+    return {
+        "speeds": results,
+        "integrator": options.integrator,
+        "n_dof": system.n_dof,
+        "time_s": time.perf_counter() - start,
+    }
+
+
+def _summary(rpm: float, ss, labels) -> dict:
+    return {
+        "rpm": float(rpm),
+        "hz": float(ss.speed / (2 * np.pi)),
+        "converged": ss.converged,
+        "period_revolutions": ss.period,
+        "revolutions": ss.revolutions,
+        "error_estimate": ss.error,
+        "amplitude_m": {n: float(a) for n, a in zip(labels, ss.amplitudes, strict=True)},
+    }
+
+
+def _write_trace(path: Path, ss, labels) -> None:
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["t_s"] + [f"{n}_{c}_m" for n in labels for c in ("v", "w")])
+        for t, row in zip(ss.t, ss.y, strict=True):
+            w.writerow([f"{t:.9g}"] + [f"{x:.8g}" for x in row])
+
+
+def _write_history(path: Path, ss, labels) -> None:
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["revolution"] + [f"{n}_max_radius_m" for n in labels])
+        for i, row in enumerate(ss.amplitude_history, 1):
+            w.writerow([i] + [f"{x:.8g}" for x in row])

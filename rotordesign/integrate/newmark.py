@@ -1,0 +1,482 @@
+"""Newmark-β reference integrator (SPEC §4), written for speed.
+
+Public API::
+
+    nm = Newmark(NewmarkOptions(newton="full", rtol=1e-10))
+    state = nm.init(system, speed, q0, v0, t0=0.0)      # -> NewmarkState
+    state = nm.step(state, dt)                          # one step
+    state, y = nm.march(state, dt, n_steps, outputs)    # n steps, samples y = outputsᵀ q
+    nm.order()  # 2
+
+Average acceleration (δ = 1/2, β = 1/4). Writing a_{n+1} = a0 q − ã and v_{n+1} = a1 q − ṽ, the
+step equation is ``A q = p + B f(Bᵀq, a1 Bᵀq − Bᵀṽ)`` with the *linear* effective stiffness
+``A = K + a0 M + a1 (C + ΩG)`` and ``p = M ã + (C + ΩG) ṽ + f_ext(t_{n+1})``.
+
+A is factorised once per (speed, Δt) — banded LAPACK LU for an FE shaft, otherwise
+``scipy.sparse.linalg.splu`` — together with
+``Z = A⁻¹B`` and ``S = BᵀZ`` (k×k, k = number of local nonlinear coordinates). Then
+``q = A⁻¹p + Z g`` where g is the local nonlinear force, and Newton–Raphson runs on the k unknowns
+``h(g) = g − f(u_lin + S g, ·) = 0``. Its Jacobian ``I − (∂f/∂u + a1 ∂f/∂v) S`` is the Woodbury
+form of the consistent tangent ``K_t + a0 M + a1 C_t`` (∂F/∂q̇ included), so each Newton iteration
+is exactly a full-system Newton iteration at the cost of a k×k solve; one sparse
+back-substitution per step, no dense inverse. ``h`` is the full-system residual projected on the
+nonlinear DOFs (the rest is solved exactly), so the residual tolerance is in newtons.
+
+Call overhead (NOTES.md) is handled by two fused CasADi kernels per system, called through
+``Function.buffer`` on numpy arrays bound once (:func:`step_kernels`): ``pre`` forms p, SuperLU
+back-substitutes, ``post`` adds the harmonic load, runs two Newton updates from the linearly
+extrapolated force and returns the new state with its residual and ε. Only when that residual
+misses the tolerance (or ε ≥ 1 on the way) does the step rerun in Python with damped Newton
+iterations to ``max_iter``. ``newton="modified"`` keeps each step's first tangent (the paper's
+modified NR) and always takes the Python path. ``jit=True`` compiles the kernels to C.
+
+Failures are explicit: :class:`NewmarkDivergence` (time, speed, residual) when Newton does not
+converge, :class:`~rotordesign.system.ModelValidityError` when a converged state has ε ≥ 1.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from scipy.linalg import lapack
+
+from rotordesign.system import SecondOrderSystem
+
+BETA, DELTA = 0.25, 0.5
+
+
+class NewmarkDivergence(RuntimeError):
+    """A Newmark step's Newton iteration failed to reach the residual tolerance."""
+
+    def __init__(self, t: float, speed: float, residual: float, iterations: int, why: str):
+        self.t, self.speed, self.residual, self.iterations = t, speed, residual, iterations
+        super().__init__(
+            f"Newmark step to t = {t:.6g} s at {speed * 30 / np.pi:.1f} rpm did not converge: "
+            f"{why} (residual {residual:.3g} N after {iterations} iterations); reduce Δt "
+            "(more steps per revolution) or check the model"
+        )
+
+
+@dataclass(frozen=True)
+class NewmarkOptions:
+    newton: str = "full"  # "full" (consistent tangent each iteration) | "modified"
+    rtol: float = 1e-10  # ‖h‖∞ ≤ rtol·(‖g‖∞ + load scale) + atol   [N]
+    atol: float = 1e-12  # [N]
+    max_iter: int = 25
+    # compile the step kernels to C once per system (falls back to the interpreter without a C
+    # compiler). Measured on the 176-DOF paper rotor: 127 → 51 µs per step, ≈ 5 s to compile
+    jit: bool = False
+
+    def __post_init__(self) -> None:
+        if self.newton not in ("full", "modified"):
+            raise ValueError(f"newton must be 'full' or 'modified', got {self.newton!r}")
+
+
+@dataclass(frozen=True)
+class NewmarkState:
+    t: float
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    g: np.ndarray  # local nonlinear forces at (t, q, v)
+    g_prev: np.ndarray  # ... one step earlier: 2g − g_prev predicts the next step's force
+    iterations: int = 0  # Newton iterations of the last step (2 on the fused path)
+    problem: _Problem | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def speed(self) -> float:
+        return self.problem.speed
+
+
+def _factorise(A, max_band: int = 32):
+    """Solver for the effective stiffness A: LAPACK banded LU when A is banded (an FE shaft with
+    nodes in axial order: half-bandwidth 7), else SuperLU (modal damping makes A dense).
+
+    Measured on the 176-DOF paper rotor: one banded back-substitution 31 µs, SuperLU 69 µs.
+    """
+    A = sp.coo_matrix(A)
+    n = A.shape[0]
+    kl = int(max(0, (A.row - A.col).max(initial=0)))
+    ku = int(max(0, (A.col - A.row).max(initial=0)))
+    if max(kl, ku) > max_band:
+        return spla.splu(A.tocsc()).solve
+    ab = np.zeros((2 * kl + ku + 1, n))
+    np.add.at(ab, (kl + ku + A.row - A.col, A.col), A.data)
+    lub, piv, info = lapack.dgbtrf(ab, kl, ku)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"Newmark effective stiffness is singular (dgbtrf info {info})")
+
+    def solve(b: np.ndarray) -> np.ndarray:
+        return lapack.dgbtrs(lub, kl, ku, b, piv)[0]
+
+    return solve
+
+
+def _coefficients(dt: float) -> tuple[float, ...]:
+    a0 = 1 / (BETA * dt**2)
+    a1 = DELTA / (BETA * dt)
+    a2 = 1 / (BETA * dt)
+    a3 = 1 / (2 * BETA) - 1
+    a4 = DELTA / BETA - 1
+    a5 = dt * (DELTA / (2 * BETA) - 1)
+    return a0, a1, a2, a3, a4, a5
+
+
+@dataclass
+class _Factor:
+    """Everything that depends on (speed, Δt) only."""
+
+    solve: object
+    Z: np.ndarray  # A⁻¹B
+    S: np.ndarray  # BᵀA⁻¹B, Fortran order for the CasADi buffer
+    xc: np.ndarray  # A⁻¹ f_cos(Ω)
+    xs: np.ndarray  # A⁻¹ f_sin(Ω)
+    xstatic: np.ndarray | None
+    coefficients: tuple[float, ...]  # a0 … a5
+    dt: float
+
+
+class _Problem:
+    """A system at one speed: matrices, the fused Newton kernel and its buffers, factor cache."""
+
+    def __init__(self, system: SecondOrderSystem, speed: float, options: NewmarkOptions):
+        self.system, self.speed, self.options = system, float(speed), options
+        self.M = sp.csc_matrix(system.M)
+        self.K = sp.csc_matrix(system.K)
+        self.Cl = sp.csc_matrix(system.damping(speed))
+        self.MC = sp.hstack([self.M, self.Cl]).tocsr()  # p = [M  C+ΩG] [ã; ṽ] in one product
+        self.B = np.ascontiguousarray(system.placement)
+        self.BT = np.ascontiguousarray(self.B.T)
+        self.fc, self.fs = system.excitation.amplitude(self.speed)
+        self.fstatic = system.excitation.f_static
+        self.load_scale = float(
+            max(np.abs(self.fc).max(initial=0), np.abs(self.fs).max(initial=0), 1e-300)
+        )
+        self.k = system.n_local
+        self.factors: dict[float, _Factor] = {}
+        self.eval = None  # the careful-path Newton kernel, built on first need
+
+    def _build_kernel(self) -> None:
+        k = self.k
+        fn = _newton_kernel(self.system)  # (g, ul, w, S, a1) -> (h, J⁻¹h, J, max ε/limit)
+        self.kernel = fn  # keep alive: the buffer refers to it
+        self.buf, self.eval = fn.buffer()
+        self.g_in, self.ul_in, self.w_in = np.zeros(k), np.zeros(k), np.zeros(k)
+        self.S_in, self.a1_in = np.zeros((k, k), order="F"), np.zeros(1)
+        self.h_out, self.dg_out = np.zeros(k), np.zeros(k)
+        self.J_out, self.m_out = np.zeros((k, k), order="F"), np.zeros(1)
+        for i, arr in enumerate((self.g_in, self.ul_in, self.w_in, self.S_in, self.a1_in)):
+            self.buf.set_arg(i, memoryview(arr.reshape(-1, order="A")))
+        for i, arr in enumerate((self.h_out, self.dg_out, self.J_out, self.m_out)):
+            self.buf.set_res(i, memoryview(arr.reshape(-1, order="A")))
+
+    def factor(self, dt: float) -> _Factor:
+        fac = self.factors.get(dt)
+        if fac is None:
+            a0, a1 = _coefficients(dt)[:2]
+            solve = _factorise(self.K + a0 * self.M + a1 * self.Cl)
+            Z = solve(self.B) if self.k else np.zeros((self.system.n_dof, 0))
+            xstatic = None if self.fstatic is None else solve(np.asarray(self.fstatic, float))
+            fac = _Factor(
+                solve,
+                Z,
+                np.asfortranarray(self.BT @ Z),
+                solve(self.fc),
+                solve(self.fs),
+                xstatic,
+                _coefficients(dt),
+                dt,
+            )
+            self.factors[dt] = fac
+        return fac
+
+    def local_force(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        if not self.k:
+            return np.zeros(0)
+        f = self.system.local_force(self.BT @ q, self.BT @ v)[0]
+        return np.asarray(f).ravel()
+
+    def where(self, t: float) -> str:
+        return f"at t = {t:.6g} s, {self.speed * 30 / np.pi:.1f} rpm"
+
+    def fused(self, kernels: tuple[ca.Function, ca.Function]) -> _Fused:
+        if not hasattr(self, "_fused"):
+            self._fused = _Fused(self, kernels)
+            self._fused.c[6] = self.speed
+        return self._fused
+
+
+def step_kernels(system: SecondOrderSystem, jit: bool = False) -> tuple[ca.Function, ca.Function]:
+    """The speed-independent whole-step kernels of :class:`_Fused` for one system.
+
+    ``pre(q, v, a, c) -> p = M ã + (C + ΩG) ṽ`` with c = (a0 … a5, Ω); ``post(y, q, v, a, g,
+    g_prev, Z, S, xc, xs, cs, c) -> (q1, v1, a1, g1, info)``: harmonic load, two unrolled
+    Newton updates from the extrapolated force, ``info = (‖h‖∞, ‖g‖∞, max ε/limit)``, update.
+    """
+    n, k = system.n_dof, system.n_local
+    sym = ca.SX.sym
+    q, v, a, c = sym("q", n), sym("v", n), sym("a", n), sym("c", 7)
+    qt = c[0] * q + c[2] * v + c[3] * a
+    vt = c[1] * q + c[4] * v + c[5] * a
+    dm = lambda m: ca.DM(sp.csc_matrix(m))  # noqa: E731  (sparse constants)
+    p = dm(system.M) @ qt + dm(system.C) @ vt + c[6] * (dm(system.G) @ vt)
+    y, g, gp, Z, S = sym("y", n), sym("g", k), sym("gp", k), sym("Z", n, k), sym("S", k, k)
+    xc, xs, cs = sym("xc", n), sym("xs", n), sym("cs", 2)
+    q_lin = y + cs[0] * xc + cs[1] * xs
+    if k:
+        update = _newton_update(system)
+        BT = dm(system.placement.T)
+        ul, w = BT @ q_lin, BT @ vt
+        g_it, worst = 2 * g - gp, ca.SX(0)
+        for _ in range(2):
+            g_it, _, m_it = update(g_it, ul, w, S, c[1])
+            worst = ca.fmax(worst, m_it)
+        _, h_end, m_end = update(g_it, ul, w, S, c[1])
+        info = ca.vertcat(ca.mmax(ca.fabs(h_end)), ca.mmax(ca.fabs(g_it)), ca.fmax(worst, m_end))
+        q1 = q_lin + Z @ g_it
+    else:
+        g_it, info, q1 = g, ca.SX.zeros(3), q_lin
+    opts = {"jit": True, "compiler": "shell", "jit_options": {"flags": ["-O1"]}} if jit else {}
+    pre = ca.Function("newmark_pre", [q, v, a, c], [p], opts)
+    outs = [q1, c[1] * q1 - vt, c[0] * q1 - qt, g_it, info]
+    post = ca.Function("newmark_post", [y, q, v, a, g, gp, Z, S, xc, xs, cs, c], outs, opts)
+    return pre, post
+
+
+def _newton_kernel(system: SecondOrderSystem) -> ca.Function:
+    """(g, u_lin, w, S, a1) -> (h, J⁻¹h, J, max ε/limit) for h(g) = g − f(u_lin + S g, a1 u − w).
+
+    The k×k Newton solve is fused in (symbolic, k ≤ a few): no LAPACK call per iteration.
+    """
+    k = system.n_local
+    g, ul, w = ca.SX.sym("g", k), ca.SX.sym("ul", k), ca.SX.sym("w", k)
+    S, a1 = ca.SX.sym("S", k, k), ca.SX.sym("a1")
+    u = ul + S @ g
+    h = g - system.nonlinear_expression(u, a1 * u - w)
+    meas = [ca.SX(0)]
+    for e, sl in zip(system.nonlinear, system.local_slices(), strict=True):
+        if e.law.measure is not None:
+            meas.append(e.law.measure(u[sl], e.params) / e.law.measure_limit)
+    J = ca.densify(ca.jacobian(h, g))
+    outs = [h, ca.solve(J, h), J, ca.mmax(ca.vertcat(*meas))]
+    return ca.Function("newmark_newton", [g, ul, w, S, a1], outs)
+
+
+def _newton_update(system: SecondOrderSystem) -> ca.Function:
+    """(g, u_lin, w, S, a1) -> (g − J⁻¹h, h, max ε/limit): one Newton update."""
+    kern = _newton_kernel(system)
+    args = kern.sx_in()
+    h, dg, _, meas = kern(*args)
+    return ca.Function("newton_update", args, [args[0] - dg, h, meas])
+
+
+class _Fused:
+    """Whole-step CasADi kernels with numpy buffers bound once (call overhead ≈ 1 µs).
+
+    ``pre(q, v, a, c) -> p = M ã + (C+ΩG) ṽ``; then ``y = A⁻¹ p`` (SuperLU, outside); then
+    ``post(y, q, v, a, g, g_prev, Z, S, xc, xs, cs, c) -> (q1, v1, a1, g1, info)`` does the
+    harmonic load, two unrolled Newton updates on the k local forces from the extrapolated
+    predictor, the residual/validity measures ``info = (‖h‖∞, ‖g‖∞, max ε/limit)`` and the
+    Newmark update.
+    """
+
+    def __init__(self, prob: _Problem, kernels: tuple[ca.Function, ca.Function]):
+        n, k = prob.system.n_dof, prob.k
+        self.pre_fn, self.post_fn = kernels
+        z = np.zeros
+        self.q, self.v, self.a, self.c, self.p, self.y = z(n), z(n), z(n), z(7), z(n), z(n)
+        self.g, self.g_prev, self.Z, self.S = z(k), z(k), z((n, k), order="F"), z((k, k), order="F")
+        self.xc, self.xs, self.cs = z(n), z(n), z(2)
+        self.q1, self.v1, self.a1, self.g1, self.info = z(n), z(n), z(n), z(k), z(3)
+        self._pre_buf, self.pre_eval = self.pre_fn.buffer()
+        self._post_buf, self.post_eval = self.post_fn.buffer()
+        for i, arr in enumerate((self.q, self.v, self.a, self.c)):
+            self._pre_buf.set_arg(i, memoryview(arr))
+        self._pre_buf.set_res(0, memoryview(self.p))
+        ins = (self.y, self.q, self.v, self.a, self.g, self.g_prev, self.Z, self.S, self.xc,
+               self.xs, self.cs, self.c)  # fmt: skip
+        for i, arr in enumerate(ins):
+            self._post_buf.set_arg(i, memoryview(arr.reshape(-1, order="A")))
+        for i, arr in enumerate((self.q1, self.v1, self.a1, self.g1, self.info)):
+            self._post_buf.set_res(i, memoryview(arr))
+
+    def load_state(self, st: NewmarkState) -> None:
+        self.q[:], self.v[:], self.a[:], self.g[:], self.g_prev[:] = (
+            st.q,
+            st.v,
+            st.a,
+            st.g,
+            st.g_prev,
+        )
+
+    def load_factor(self, fac: _Factor) -> None:
+        self.c[:6] = fac.coefficients
+        self.Z[:], self.S[:], self.xc[:], self.xs[:] = fac.Z, fac.S, fac.xc, fac.xs
+
+    def advance(self) -> None:
+        self.g_prev[:] = self.g
+        self.q[:], self.v[:], self.a[:], self.g[:] = self.q1, self.v1, self.a1, self.g1
+
+    def state(self, t: float, prob: _Problem) -> NewmarkState:
+        copy = np.copy
+        return NewmarkState(t, copy(self.q), copy(self.v), copy(self.a), copy(self.g),
+                            copy(self.g_prev), 2, prob)  # fmt: skip
+
+
+class Newmark:
+    """Newmark-β (average acceleration) with Newton–Raphson; see the module docstring."""
+
+    def __init__(self, options: NewmarkOptions | None = None):
+        self.options = options or NewmarkOptions()
+        self._cache: dict[int, tuple] = {}
+        self.jit_error = ""  # why JIT compilation fell back, if it did
+
+    def order(self) -> int:
+        return 2
+
+    def _kernels(self, system: SecondOrderSystem) -> tuple[ca.Function, ca.Function]:
+        """Step kernels, built (and JIT-compiled if asked) once per system, for every speed."""
+        entry = self._cache.get(id(system))
+        if entry is None or entry[0] is not system:
+            try:
+                kernels = step_kernels(system, self.options.jit)
+            except RuntimeError as exc:  # no working C compiler: interpreted kernels instead
+                self.jit_error = str(exc)
+                kernels = step_kernels(system, False)
+            entry = (system, kernels)
+            self._cache[id(system)] = entry
+        return entry[1]
+
+    def init(
+        self,
+        system: SecondOrderSystem,
+        speed: float,
+        q0: np.ndarray,
+        v0: np.ndarray,
+        t0: float = 0.0,
+    ) -> NewmarkState:
+        """State at t0 with the acceleration from the equation of motion (M a = rhs)."""
+        prob = _Problem(system, speed, self.options)
+        q0 = np.asarray(q0, dtype=float).copy()
+        v0 = np.asarray(v0, dtype=float).copy()
+        system.check_validity(q0, prob.where(t0))
+        g = prob.local_force(q0, v0)
+        rhs = system.excitation(t0, prob.speed) + prob.B @ g - prob.Cl @ v0 - prob.K @ q0
+        a0 = spla.splu(prob.M).solve(rhs)
+        if not np.all(np.isfinite(a0)):
+            raise NewmarkDivergence(t0, prob.speed, np.nan, 0, "non-finite initial acceleration")
+        return NewmarkState(t0, q0, v0, a0, g, g, 0, prob)
+
+    def step(self, state: NewmarkState, dt: float) -> NewmarkState:
+        return self.march(state, dt, 1)[0]
+
+    def march(
+        self, state: NewmarkState, dt: float, n_steps: int, outputs: np.ndarray | None = None
+    ) -> tuple[NewmarkState, np.ndarray]:
+        """``n_steps`` steps; returns the final state and y[j] = outputsᵀ q(t0 + j dt), j=0..n."""
+        prob, fac = state.problem, state.problem.factor(dt)
+        outT = np.ascontiguousarray((np.zeros((state.q.size, 0)) if outputs is None else outputs).T)
+        y = np.empty((n_steps + 1, outT.shape[0]))
+        y[0] = outT @ state.q
+        if self.options.newton == "full":
+            return self._march_fused(prob, fac, state, n_steps, outT, y)
+        x = (state.t, state.q, state.v, state.a, state.g, state.g_prev, 0)
+        for j in range(1, n_steps + 1):  # plain tuples inside the loop: no per-step objects
+            x = self._advance(prob, fac, *x[:6])
+            y[j] = outT @ x[1]
+        return NewmarkState(*x, prob), y
+
+    def _march_fused(self, prob, fac, state, n_steps, outT, y):
+        """Per step: one fused call for the load, one back-substitution, one fused call for
+        Newton and the update; the careful Python path only when that call did not converge."""
+        fu = prob.fused(self._kernels(prob.system))
+        fu.load_state(state)
+        fu.load_factor(fac)
+        opt, t, om = self.options, state.t, prob.speed
+        for j in range(1, n_steps + 1):
+            t1 = t + fac.dt
+            fu.pre_eval()
+            fu.y[:] = fac.solve(fu.p)
+            if fac.xstatic is not None:
+                fu.y += fac.xstatic
+            fu.cs[0], fu.cs[1] = np.cos(om * t1), np.sin(om * t1)
+            fu.post_eval()
+            res, gmax, meas = fu.info
+            if prob.k and not (res <= opt.rtol * (gmax + prob.load_scale) + opt.atol and meas < 1):
+                x = self._advance(prob, fac, t, fu.q.copy(), fu.v.copy(), fu.a.copy(),
+                                  fu.g.copy(), fu.g_prev.copy())  # fmt: skip
+                fu.q1[:], fu.v1[:], fu.a1[:], fu.g1[:] = x[1], x[2], x[3], x[4]
+            fu.advance()
+            t = t1
+            y[j] = outT @ fu.q
+        return fu.state(t, prob), y
+
+    def _advance(self, prob, fac, t, q, v, a, g, g_prev):
+        a0, a1, a2, a3, a4, a5 = fac.coefficients
+        qt = a0 * q + a2 * v + a3 * a
+        vt = a1 * q + a4 * v + a5 * a
+        t1 = t + fac.dt
+        om = prob.speed * t1
+        q_lin = fac.solve(prob.MC @ np.concatenate([qt, vt]))
+        q_lin += np.cos(om) * fac.xc + np.sin(om) * fac.xs
+        if fac.xstatic is not None:
+            q_lin += fac.xstatic
+        iters = 0
+        if prob.k:
+            g1, iters = self._newton(prob, fac, q_lin, vt, a1, 2.0 * g - g_prev, t1)
+            q1 = q_lin + fac.Z @ g1
+        else:
+            g1, q1 = g, q_lin
+        return t1, q1, a1 * q1 - vt, a0 * q1 - qt, g1, g, iters
+
+    def _newton(self, prob, fac, q_lin, vt, a1, g, t1):
+        opt = self.options
+        if prob.eval is None:
+            prob._build_kernel()
+        np.copyto(prob.ul_in, prob.BT @ q_lin)
+        np.copyto(prob.w_in, prob.BT @ vt)
+        np.copyto(prob.S_in, fac.S)
+        prob.a1_in[0] = a1
+        res, ok = self._evaluate(prob, g)
+        if not ok:  # the previous force is a poor start (e.g. just after a speed change)
+            g[:] = 0.0
+            res, ok = self._evaluate(prob, g)
+            if not ok:
+                self._raise_invalid(prob, fac, q_lin, g, t1, res, 0)
+        J0 = None
+        for it in range(opt.max_iter):
+            if res <= opt.rtol * (np.abs(g).max() + prob.load_scale) + opt.atol:
+                return g, it
+            if opt.newton == "full":
+                dg = prob.dg_out.copy()
+            else:  # modified Newton: the tangent of the step's first iterate throughout
+                J0 = prob.J_out.copy() if J0 is None else J0
+                dg = np.linalg.solve(J0, prob.h_out)
+            for _ in range(12):  # halve the update while it leaves the model (ε ≥ 1, NaN)
+                g_try = g - dg
+                res, ok = self._evaluate(prob, g_try)
+                if ok:
+                    break
+                dg *= 0.5
+            else:
+                self._raise_invalid(prob, fac, q_lin, g_try, t1, res, it)
+            g = g_try
+        if res <= opt.rtol * (np.abs(g).max() + prob.load_scale) + opt.atol:
+            return g, opt.max_iter
+        raise NewmarkDivergence(t1, prob.speed, res, opt.max_iter, "Newton iteration limit")
+
+    @staticmethod
+    def _evaluate(prob, g) -> tuple[float, bool]:
+        np.copyto(prob.g_in, g)
+        prob.eval()
+        res = float(np.abs(prob.h_out).max())
+        return res, bool(np.isfinite(res) and prob.m_out[0] < 1.0)
+
+    def _raise_invalid(self, prob, fac, q_lin, g, t1, res, it):
+        """An iterate left the model (ε ≥ 1 or non-finite force): name it, never return NaN."""
+        prob.system.check_validity(q_lin + fac.Z @ g, prob.where(t1))
+        raise NewmarkDivergence(t1, prob.speed, res, it, "non-finite nonlinear force")

@@ -1,0 +1,204 @@
+"""Steady state by detection: integrate revolution by revolution until the motion repeats.
+
+Public API::
+
+    ss = steady_state(system, speed, outputs, integrator=Newmark(), options=SteadyStateOptions(),
+                      q0=None, v0=None, labels=None)          # -> SteadyState
+    q0, v0 = linearised_start(system, speed)                  # phase-0 state of the linearisation
+    orbit_amplitudes(y, n_revolutions, oversample=8)          # max orbit radius per location
+
+``outputs`` is (n_dof, 2m): m locations, each a (v, w) column pair (e.g. ``rotor.placement(x)``).
+After revolution r the stroboscopic state x_r = (q, q̇/Ω) at phase 0 and the sampled orbits y_r at
+the outputs are compared with those m = 1 … ``max_period`` revolutions earlier. The change
+d_m(r) is turned into an error estimate d/(1 − ρ) with ρ the largest recent contraction ratio
+(a geometric tail bound, so a slowly decaying transient is not mistaken for a steady state). The
+smallest period m whose estimate falls below ``tol`` wins: m = 1 is synchronous, m ≥ 2 a
+subharmonic (accepted only if successive revolutions differ by more than
+``subharmonic_threshold``). If none does within ``max_revolutions`` (quasi-periodic or chaotic
+motion, or just slow decay) the result says so (``converged = False``) and still reports the last
+revolutions.
+
+The amplitude at a location is the maximum orbit radius √(v² + w²) over the period, evaluated
+on the trigonometric interpolant of the samples (so it does not depend on where samples fall).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from rotordesign.integrate.newmark import Newmark
+from rotordesign.system import SecondOrderSystem
+
+
+@dataclass(frozen=True)
+class SteadyStateOptions:
+    steps_per_revolution: int = 128
+    tol: float = 1e-5  # estimated relative error of the periodic state
+    min_revolutions: int = 3
+    max_revolutions: int = 400
+    max_period: int = 4  # longest subharmonic period looked for [revolutions]
+    keep_revolutions: int = 0  # revolutions of the trace kept (0: the detected period)
+    subharmonic_threshold: float = 1e-3  # min relative change between revolutions of a subharmonic
+
+    def __post_init__(self) -> None:
+        if self.steps_per_revolution < 8 or self.max_period < 1 or self.max_revolutions < 2:
+            raise ValueError(f"invalid steady-state options {self}")
+
+
+@dataclass(frozen=True)
+class SteadyState:
+    speed: float  # [rad/s]
+    converged: bool
+    period: int  # revolutions per period (1 synchronous, ≥ 2 subharmonic); 0 if not converged
+    revolutions: int  # revolutions integrated until detection (or the limit)
+    error: float  # estimated relative error of the periodic state
+    t: np.ndarray  # (N,) sample times of the kept revolutions, from their start [s]
+    y: np.ndarray  # (N, 2m) outputs at those times [m]
+    amplitudes: np.ndarray  # (m,) max orbit radius per location over the period [m]
+    amplitude_history: np.ndarray  # (revolutions, m) max radius in each revolution [m]
+    q: np.ndarray = field(repr=False)  # final state (phase 0), to start the next speed from
+    v: np.ndarray = field(repr=False)
+    labels: tuple[str, ...] = ()
+
+    @property
+    def rpm(self) -> float:
+        return self.speed * 30 / np.pi
+
+
+def orbit_amplitudes(y: np.ndarray, oversample: int = 8) -> np.ndarray:
+    """Max radius per (v, w) pair of ``y`` (N, 2m), N uniform samples of whole periods.
+
+    The samples must not repeat the end point. Zero-padding the FFT gives the trigonometric
+    interpolant on an ``oversample``-times finer grid.
+    """
+    n = y.shape[0]
+    spec = np.fft.rfft(y, axis=0)
+    fine = np.fft.irfft(spec, n=oversample * n, axis=0) * oversample
+    r = np.hypot(fine[:, 0::2], fine[:, 1::2])
+    return r.max(axis=0)
+
+
+def linearised_start(system: SecondOrderSystem, speed: float) -> tuple[np.ndarray, np.ndarray]:
+    """Phase-0 state (q, q̇) of the harmonic response linearised about q = q̇ = 0.
+
+    The nonlinear forces enter through their Jacobians at the origin (the centred SFD is a linear
+    damper −π k_s/(2C) q̇ there; a cubic spring adds nothing). A good start that shortens the
+    transient; falls back to rest if it leaves the model (ε ≥ 1).
+    """
+    n, k = system.n_dof, system.n_local
+    M, K = sp.csc_matrix(system.M), sp.csc_matrix(system.K)
+    Cv = sp.csc_matrix(system.damping(speed))
+    if k:
+        _, ju, jv = system.local_force(np.zeros(k), np.zeros(k))
+        B = sp.csc_matrix(system.placement)
+        K = K - B @ sp.csc_matrix(np.asarray(ju)) @ B.T
+        Cv = Cv - B @ sp.csc_matrix(np.asarray(jv)) @ B.T
+    fc, fs = system.excitation.amplitude(speed)
+    Q = spla.spsolve((K - speed**2 * M + 1j * speed * Cv).tocsc(), fc - 1j * fs)
+    q0, v0 = Q.real.copy(), -speed * Q.imag  # q(t) = Re(Q e^{iΩt})
+    measures = system.measures(q0)
+    if any(np.max(m) >= 0.9 for m in measures.values()):
+        return np.zeros(n), np.zeros(n)
+    return q0, v0
+
+
+def steady_state(
+    system: SecondOrderSystem,
+    speed: float,
+    outputs: np.ndarray,
+    integrator=None,
+    options: SteadyStateOptions | None = None,
+    q0: np.ndarray | None = None,
+    v0: np.ndarray | None = None,
+    labels: tuple[str, ...] | None = None,
+) -> SteadyState:
+    """March revolution by revolution from (q0, v0) at phase 0 until the motion is periodic."""
+    opt = options or SteadyStateOptions()
+    integrator = integrator or Newmark()
+    n = system.n_dof
+    q0 = np.zeros(n) if q0 is None else q0
+    v0 = np.zeros(n) if v0 is None else v0
+    nsteps, period_T = opt.steps_per_revolution, 2 * np.pi / speed
+    dt = period_T / nsteps
+    depth = max(opt.max_period, opt.keep_revolutions)
+    strobes = deque([np.concatenate([q0, v0 / speed])], maxlen=depth + 1)
+    orbits: deque = deque(maxlen=depth)
+    changes = {m: [] for m in range(1, opt.max_period + 1)}
+    history, best = [], (np.inf, 0)
+    state = integrator.init(system, speed, q0, v0, 0.0)
+    for rev in range(1, opt.max_revolutions + 1):
+        state, y = integrator.march(state, dt, nsteps, outputs)
+        orbits.append(y[:-1])
+        strobes.append(np.concatenate([state.q, state.v / speed]))
+        history.append(orbit_amplitudes(y[:-1]))
+        for m in changes:
+            if len(orbits) > m and len(strobes) > m:
+                changes[m].append(_change(strobes, orbits, m))
+        best = _detect(changes, rev, opt)
+        if best[0] < opt.tol and rev >= opt.min_revolutions:
+            break
+    error, period = best
+    converged = bool(error < opt.tol)
+    keep = max(opt.keep_revolutions, period if converged else opt.max_period)
+    keep = min(keep, len(orbits))
+    y_kept = np.concatenate(list(orbits)[-keep:], axis=0)
+    amp_rev = period if converged else keep
+    amplitudes = orbit_amplitudes(np.concatenate(list(orbits)[-amp_rev:], axis=0))
+    return SteadyState(
+        speed=float(speed),
+        converged=converged,
+        period=period if converged else 0,
+        revolutions=rev,
+        error=float(error),
+        t=np.arange(keep * nsteps) * dt,
+        y=y_kept,
+        amplitudes=amplitudes,
+        amplitude_history=np.array(history),
+        q=state.q.copy(),
+        v=state.v.copy(),
+        labels=tuple(labels or ()),
+    )
+
+
+def _change(strobes: deque, orbits: deque, m: int) -> float:
+    """Relative change of the stroboscopic state and of the orbits over m revolutions."""
+    x1, x0 = strobes[-1], strobes[-1 - m]
+    ds = np.abs(x1 - x0).max() / max(np.abs(x1).max(), 1e-300)
+    y1, y0 = orbits[-1], orbits[-1 - m]
+    do = np.abs(y1 - y0).max() / max(np.abs(y1).max(), 1e-300)
+    return float(max(ds, do))
+
+
+def _detect(changes: dict[int, list[float]], rev: int, opt: SteadyStateOptions):
+    """(error estimate, period) of the smallest period whose tail bound is below tol."""
+    best = (np.inf, 0)
+    for m, d in changes.items():
+        if len(d) < 2 * m + 1:
+            continue
+        # contraction per m revolutions, the worst of the last three: robust to beating
+        ratios = [d[-1 - j] / max(d[-1 - j - m], 1e-300) for j in range(min(3, len(d) - m))]
+        rho = min(max(ratios), 0.99)
+        err = d[-1] / (1 - rho)
+        if m > 1 and not _stalled(changes[1], opt.subharmonic_threshold):
+            continue
+        if err < opt.tol:
+            return err, m
+        if err < best[0]:
+            best = (err, m)
+    return best
+
+
+def _stalled(d1: list[float], threshold: float) -> bool:
+    """Successive revolutions differ clearly and no longer converge: a true subharmonic.
+
+    Guards against a decaying transient that happens to be nearly m-periodic.
+    """
+    if len(d1) < 4 or d1[-1] < threshold:
+        return False
+    ratios = np.array(d1[-3:]) / np.array(d1[-4:-1])
+    return bool(np.all(np.abs(ratios - 1.0) < 0.05))

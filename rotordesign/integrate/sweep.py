@@ -1,0 +1,105 @@
+"""Stepped speed sweeps: each speed starts from the previous speed's steady state.
+
+Public API::
+
+    up = stepped_sweep(system, speeds, outputs, direction="up", integrator=Newmark(),
+                       options=SteadyStateOptions(), labels=("support1",), start="linear",
+                       show_progress=False)                  # -> SweepResult
+    down = stepped_sweep(..., direction="down")
+
+This is the paper's way of exposing hysteresis: sweeping up keeps the rotor on the branch it is
+on until that branch ends (a fold), then it jumps; sweeping down does the same from the other
+side, so in a bistable band the two sweeps differ. The state handed on is the phase-0 state
+(q, q̇) of the last revolution, which is also phase 0 of the new speed's excitation. ``start``
+picks the first speed's initial state: ``"linear"`` (harmonic response linearised about the
+centre, :func:`~rotordesign.integrate.steady_state.linearised_start`) or ``"rest"``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from rotordesign.integrate.steady_state import (
+    SteadyStateOptions,
+    linearised_start,
+    steady_state,
+)
+from rotordesign.progress import progress
+from rotordesign.system import SecondOrderSystem
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    direction: str  # "up" | "down"
+    speeds: np.ndarray  # (n,) [rad/s], in sweep order
+    amplitudes: np.ndarray  # (n, m) max orbit radius per location [m]
+    revolutions: np.ndarray  # (n,) revolutions each speed took
+    converged: np.ndarray  # (n,) bool: a periodic state was detected
+    periods: np.ndarray  # (n,) detected period [revolutions]; 0 where not converged
+    labels: tuple[str, ...] = ()
+
+    @property
+    def rpm(self) -> np.ndarray:
+        return self.speeds * 30 / np.pi
+
+    @property
+    def hz(self) -> np.ndarray:
+        return self.speeds / (2 * np.pi)
+
+    def sorted(self) -> SweepResult:
+        """The same points in ascending speed (for plotting up and down on one axis)."""
+        i = np.argsort(self.speeds)
+        return SweepResult(
+            self.direction,
+            self.speeds[i],
+            self.amplitudes[i],
+            self.revolutions[i],
+            self.converged[i],
+            self.periods[i],
+            self.labels,
+        )
+
+
+def stepped_sweep(
+    system: SecondOrderSystem,
+    speeds: np.ndarray,
+    outputs: np.ndarray,
+    direction: str = "up",
+    integrator=None,
+    options: SteadyStateOptions | None = None,
+    labels: tuple[str, ...] | None = None,
+    start: str = "linear",
+    show_progress: bool = False,
+) -> SweepResult:
+    """Steady amplitude at each speed [rad/s], visiting them in ``direction`` order."""
+    if direction not in ("up", "down"):
+        raise ValueError(f"direction must be 'up' or 'down', got {direction!r}")
+    if start not in ("linear", "rest"):
+        raise ValueError(f"start must be 'linear' or 'rest', got {start!r}")
+    order = np.sort(np.asarray(speeds, dtype=float))
+    if direction == "down":
+        order = order[::-1]
+    n = system.n_dof
+    if start == "linear":
+        q, v = linearised_start(system, order[0])
+    else:
+        q, v = np.zeros(n), np.zeros(n)
+    rows = []
+    items = progress(order, len(order), f"sweep {direction}") if show_progress else order
+    for speed in items:
+        ss = steady_state(system, speed, outputs, integrator, options, q, v, labels)
+        # hand the phase-0 state on: phase 0 of the next speed's excitation too
+        q, v = ss.q, ss.v
+        rows.append((ss.amplitudes, ss.revolutions, ss.converged, ss.period))
+    amps, revs, conv, per = zip(*rows, strict=True)
+    return SweepResult(
+        direction,
+        order,
+        np.array(amps),
+        np.array(revs, dtype=int),
+        np.array(conv, dtype=bool),
+        np.array(per, dtype=int),
+        tuple(labels or ()),
+    )

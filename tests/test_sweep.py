@@ -1,0 +1,136 @@
+"""Stepped sweeps: hysteresis of a hardening oscillator, and steady-state detection details."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+from test_newmark import SFD_C, jeffcott
+
+from rotordesign.forces import cubic_support_law
+from rotordesign.integrate import (
+    Newmark,
+    SteadyStateOptions,
+    orbit_amplitudes,
+    steady_state,
+    stepped_sweep,
+)
+from rotordesign.system import Excitation, NonlinearElement, SecondOrderSystem
+
+M, WN, ZETA, K3, F = 1.0, 2 * np.pi * 10.0, 0.03, 1.3e8, 1.0
+K, C = WN**2 * M, 2 * ZETA * WN * M
+
+
+def duffing_pair() -> SecondOrderSystem:
+    """Two uncoupled Duffing oscillators m v̈ + c v̇ + k v + k3 v³ = F cos ωt (and sin ωt for w):
+    exactly the per-axis cubic support law on a point mass, excitation power 0."""
+    eye = sp.identity(2, format="csc")
+    law = NonlinearElement("s.cubic", cubic_support_law(), [K3], np.eye(2))
+    return SecondOrderSystem(
+        M * eye,
+        C * eye,
+        sp.csc_matrix((2, 2)),
+        K * eye,
+        Excitation(np.array([F, 0.0]), np.array([0.0, F]), power=0),
+        (law,),
+    )
+
+
+def single_harmonic_amplitudes(w: float) -> np.ndarray:
+    """Real roots A of [(k + ¾k3A² − mω²)² + (cω)²] A² = F² (NOTES.md), ascending."""
+    a, b = 0.75 * K3, K - M * w**2
+    r = np.roots([a * a, 2 * a * b, b * b + (C * w) ** 2, -F * F])
+    r = r[np.abs(r.imag) < 1e-9 * np.abs(r).max()].real
+    return np.sort(np.sqrt(r[r > 0]))
+
+
+def test_up_and_down_sweeps_show_the_hardening_hysteresis():
+    """Reference: the single-harmonic Duffing relation (NOTES.md). Inside its three-root band
+    the up sweep must stay on the upper root and the down sweep on the lower root (3 %);
+    outside it both sweeps agree with the single root and with each other."""
+    hz = np.arange(10.0, 12.26, 0.25)
+    system = duffing_pair()
+    opts = SteadyStateOptions(steps_per_revolution=64, tol=1e-4)
+    up = stepped_sweep(system, 2 * np.pi * hz, np.eye(2), "up", Newmark(), opts, ("mass",))
+    down = stepped_sweep(system, 2 * np.pi * hz, np.eye(2), "down", Newmark(), opts, ("mass",))
+    assert np.all(np.diff(up.speeds) > 0) and np.all(np.diff(down.speeds) < 0)
+    assert up.labels == ("mass",) and down.direction == "down"
+    down = down.sorted()
+    assert np.all(up.converged) and np.all(down.converged) and np.all(up.periods == 1)
+    bistable = 0
+    for i, w in enumerate(up.speeds):
+        roots = single_harmonic_amplitudes(w)
+        a_up, a_down = up.amplitudes[i, 0], down.amplitudes[i, 0]
+        if roots.size == 3:
+            bistable += 1
+            assert a_up == pytest.approx(roots[2], rel=0.03)
+            assert a_down == pytest.approx(roots[0], rel=0.03)
+        else:
+            assert a_up == pytest.approx(roots[0], rel=0.03)
+            assert a_up == pytest.approx(a_down, rel=1e-3)
+    assert bistable >= 2
+
+
+def test_sweep_point_equals_independent_steady_state():
+    """Reference: a steady state computed on its own (from the linearised start) at the last
+    sweep speed; away from any bistability, history must not matter (to the detection tol)."""
+    system = jeffcott(sfd_C=SFD_C, me=2e-4)
+    speeds = 2 * np.pi * np.array([20.0, 24.0, 28.0])
+    opts = SteadyStateOptions(steps_per_revolution=96, tol=1e-6)
+    sweep = stepped_sweep(system, speeds, np.eye(4), "up", Newmark(), opts)
+    alone = steady_state(system, speeds[-1], np.eye(4), Newmark(), opts)
+    np.testing.assert_allclose(sweep.amplitudes[-1], alone.amplitudes, rtol=1e-4)
+    assert sweep.revolutions.shape == (3,) and np.all(sweep.revolutions >= opts.min_revolutions)
+
+
+def test_non_convergence_is_reported_not_hidden():
+    """Honesty: with a revolution budget far too small for a lightly damped rotor, the result
+    says converged = False, period 0, and reports the revolutions it did."""
+    system = jeffcott(c=2.0, cj=2.0)
+    opts = SteadyStateOptions(steps_per_revolution=32, tol=1e-8, max_revolutions=6)
+    ss = steady_state(system, 2 * np.pi * 29.0, np.eye(4), Newmark(), opts)
+    assert not ss.converged and ss.period == 0 and ss.revolutions == 6
+    assert ss.error > opts.tol and ss.amplitude_history.shape == (6, 2)
+
+
+def test_orbit_amplitude_uses_interpolant_not_samples():
+    """Reference: an ellipse with semi-axes 2 and 1 rotated by 0.3 rad has max radius 2
+    exactly, wherever the 16 samples fall."""
+    t = np.arange(16) / 16 * 2 * np.pi + 0.17
+    v, w = 2 * np.cos(t), np.sin(t)
+    rot = np.array([[np.cos(0.3), -np.sin(0.3)], [np.sin(0.3), np.cos(0.3)]])
+    y = (rot @ np.vstack([v, w])).T
+    assert orbit_amplitudes(y)[0] == pytest.approx(2.0, rel=1e-3)
+
+
+def test_time_and_sweep_analyses_write_results(tmp_path):
+    """Contract (analyses/base.py): run() writes CSV + figures and returns a JSON-serialisable
+    summary; the sweep CSV reads back to the amplitudes it reported (round trip)."""
+    import dataclasses
+    import json
+
+    from test_newmark import short_fe_rotor
+
+    from rotordesign.analyses import sweep as sweep_analysis
+    from rotordesign.analyses import time_response
+    from rotordesign.analyses.base import AnalysisContext
+    from rotordesign.model.config import SFD
+
+    model = short_fe_rotor()
+    s1 = dataclasses.replace(model.supports[0], sfd=SFD(0.02976, 0.025, 0.005, 8e-5))
+    model = dataclasses.replace(model, supports=(s1, model.supports[1]))
+    lines: list[str] = []
+    ctx = AnalysisContext(model, tmp_path / "t", lines.append, True, ("s1", "disk"))
+    topts = time_response.Options(speeds_rpm=(2400.0,), steps_per_revolution=64, tol=1e-3)
+    summary = time_response.run(ctx, topts)
+    json.dumps(summary)
+    assert summary["speeds"][0]["converged"] and (tmp_path / "t" / "time_2400rpm.png").exists()
+    assert (tmp_path / "t" / "time_2400rpm.csv").read_text().startswith("t_s,s1_v_m,s1_w_m")
+    ctx = AnalysisContext(model, tmp_path / "s", lines.append, True, ("s1",))
+    opts = sweep_analysis.Options((2000.0, 2800.0), 3, steps_per_revolution=64, tol=1e-3, jit=False)
+    summary = sweep_analysis.run(ctx, opts)
+    json.dumps(summary)
+    back = sweep_analysis.read_csv(tmp_path / "s" / "sweep.csv")
+    peak = summary["peaks"]["up"]["s1"]
+    assert max(back["up"][1]["s1"]) == pytest.approx(peak["amplitude_m"], rel=1e-6)
+    assert (tmp_path / "s" / "sweep_s1.png").exists() and any("sweep" in s for s in lines)
