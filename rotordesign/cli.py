@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from collections.abc import Sequence
 
@@ -15,6 +16,11 @@ from rotordesign import __version__
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    # Our matrices are small (~200 DOFs) and studies run cases in parallel processes: BLAS
+    # threads only fight each other (a 360×360 eig measured 8.9 s instead of 0.14 s under load).
+    # Set before numpy is imported; a user's explicit setting wins.
+    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
     args = _parser().parse_args(argv)
     from rotordesign.errors import InputError
 
