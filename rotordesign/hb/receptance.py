@@ -1,7 +1,10 @@
 """The linear structure at each harmonic: D_h(Ω) = K − (hΩ)² M + i hΩ (C + Ω G), its solves.
 
 Receptances H_h = Bᵀ D_h⁻¹ B, loads U_ext,h = Bᵀ D_h⁻¹ F_h and their Ω- and design-derivatives,
-from one LU of D_h per call (dense below ``DENSE_LIMIT`` DOFs, scipy's SuperLU above).
+from one LU of D_h per call: dense below ``DENSE_LIMIT`` DOFs; LAPACK's banded LU (zgbtrf) when
+the matrices are banded, as an FE shaft in natural node order is (half-bandwidth 7 for the paper
+rotor: measured 4× cheaper per factorisation than SuperLU, whose Python overhead dominates at
+this size); scipy's SuperLU otherwise (e.g. modal damping makes C dense).
 """
 
 from __future__ import annotations
@@ -9,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spl
+from scipy.linalg import lapack
 
 from rotordesign.system import SecondOrderSystem
 
@@ -44,7 +48,12 @@ class LinearStructure:
                 (np.zeros(rows.size, dtype=complex), rows, pattern.indptr), shape=(n, n)
             )
             self._product = self._template.copy()
-            self.order = "NATURAL" if np.abs(rows - cols).max() < n // 4 else "COLAMD"
+            bandwidth = int(np.abs(rows - cols).max())
+            self.order = "NATURAL" if bandwidth < n // 4 else "COLAMD"
+            # banded LU when the band is narrow: LAPACK storage ab[kl + ku + i − j, j] = A[i, j]
+            self.band = bandwidth if bandwidth <= n // 8 else None
+            if self.band is not None:
+                self._band_index = (2 * bandwidth + rows - cols, cols)
         exc = system.excitation
         self.f = np.asarray(exc.f_cos, dtype=float) - 1j * np.asarray(exc.f_sin, dtype=float)
         self.power = exc.power
@@ -62,7 +71,25 @@ class LinearStructure:
     def solver(self, data: np.ndarray):
         if self.dense:
             return lambda rhs: np.linalg.solve(data, rhs)
+        if self.band is not None:
+            return self._banded_solver(data)
         return spl.splu(self.matrix(data), permc_spec=self.order, diag_pivot_thresh=0.1).solve
+
+    def _banded_solver(self, data: np.ndarray):
+        b = self.band
+        ab = np.zeros((3 * b + 1, self.n), dtype=complex, order="F")
+        ab[self._band_index] = data
+        lu, piv, info = lapack.zgbtrf(ab, b, b, overwrite_ab=True)
+        if info != 0:
+            raise np.linalg.LinAlgError(f"dynamic stiffness is singular (zgbtrf info = {info})")
+
+        def solve(rhs: np.ndarray) -> np.ndarray:
+            x, info = lapack.zgbtrs(lu, b, b, np.asarray(rhs, dtype=complex), piv)
+            if info != 0:
+                raise np.linalg.LinAlgError(f"banded solve failed (zgbtrs info = {info})")
+            return x
+
+        return solve
 
     def solver_h(self, h: int, w: float):
         """Solver of D_h(Ω); the last factorisation per harmonic is kept, since recovery and
