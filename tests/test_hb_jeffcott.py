@@ -186,12 +186,13 @@ def _linear_chain(n=8):
     return SecondOrderSystem(M, Cd, G, K, Excitation(fc, fs, power=2), (el,)), B
 
 
-@pytest.mark.parametrize("dense", [True, False])
-def test_linear_system_equals_frequency_domain_response(dense, monkeypatch):
+@pytest.mark.parametrize("solver", ["dense", "banded", "superlu"])
+def test_linear_system_equals_frequency_domain_response(solver, monkeypatch):
     """A linear element treated as 'nonlinear' by HB + condensation + AFT + recovery equals the
     direct complex solve of the full model with that element in K and C (1e-10); the other
-    harmonics vanish. dense=False runs the sparse-LU receptance path."""
-    monkeypatch.setattr(hbres, "DENSE_LIMIT", 60 if dense else 0)
+    harmonics vanish. Run on each receptance path: dense, LAPACK banded and SuperLU."""
+    monkeypatch.setattr(hbres, "DENSE_LIMIT", 60 if solver == "dense" else 0)
+    monkeypatch.setattr(hbres, "BAND_LIMIT", 1.0 if solver == "banded" else 0.0)
     system, B = _linear_chain()
     hb = HarmonicBalance(system, 3)
     n = system.n_dof

@@ -17,6 +17,7 @@ from scipy.linalg import lapack
 from rotordesign.system import SecondOrderSystem
 
 DENSE_LIMIT = 60  # below this many DOFs a dense solve beats scipy's sparse LU overhead
+BAND_LIMIT = 1 / 8  # banded LU when the half-bandwidth is at most this fraction of the DOFs
 
 
 def place(op: np.ndarray, a: slice, b: slice, Hh: np.ndarray) -> None:
@@ -51,7 +52,7 @@ class LinearStructure:
             bandwidth = int(np.abs(rows - cols).max())
             self.order = "NATURAL" if bandwidth < n // 4 else "COLAMD"
             # banded LU when the band is narrow: LAPACK storage ab[kl + ku + i − j, j] = A[i, j]
-            self.band = bandwidth if bandwidth <= n // 8 else None
+            self.band = bandwidth if bandwidth <= BAND_LIMIT * n else None
             if self.band is not None:
                 self._band_index = (2 * bandwidth + rows - cols, cols)
         exc = system.excitation
