@@ -1,0 +1,176 @@
+"""Exact derivatives of the HB residual and of an orbit amplitude at one HB solution.
+
+At harmonic h the full response is q_h = D_h⁻¹ (F_h + B F_nl,h(x)), and the HB residual of
+:mod:`rotordesign.hb.residual` is, in phasor form, simply R_h = X_h − Bᵀ q_h. So for a design
+variable p_i (with ∂D_h, ∂B, ∂F_nl,h/∂p_i known):
+
+    ∂q_h = D_h⁻¹ (−∂D_h q_h + ∂B F_nl,h + B ∂F_nl,h),   ∂R_h = −(∂Bᵀ q_h + Bᵀ ∂q_h).
+
+This includes the placement derivative ∂B of a moving SFD, which ``HarmonicBalance.linear_jacobian``
+does not. The amplitude A = max_τ |Pᵀ q(τ)| (the shared definition) is differentiated by the
+envelope theorem at the maximising τ*: dA = Re Σ_h g_hᵀ dP_h with g_h = (s/A) e^{ihτ*},
+s = Pᵀ q(τ*).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+import scipy.sparse.linalg as spl
+
+from rotordesign.hb.residual import HarmonicBalance
+from rotordesign.optimise.design import Derivative
+
+
+def orbit_max(P: np.ndarray, n_samples: int = 128) -> tuple[float, float]:
+    """(A, τ*) with A = max_τ |Re Σ_h P_h e^{ihτ}| over the period (sample, then Newton)."""
+    h = np.arange(P.shape[0])
+
+    def r2(t):
+        e = np.exp(1j * h * t)
+        s, s1, s2 = (e @ P).real, ((1j * h * e) @ P).real, ((-(h**2) * e) @ P).real
+        return (s**2).sum(), 2 * (s * s1).sum(), 2 * (s1**2 + s * s2).sum()
+
+    tau = 2 * np.pi * np.arange(n_samples) / n_samples
+    vals = ((np.exp(1j * np.outer(tau, h)) @ P).real ** 2).sum(axis=1)
+    t = tau[np.argmax(vals)]
+    for _ in range(20):
+        f, f1, f2 = r2(t)
+        if f2 >= 0 or abs(f1) <= 1e-15 * max(f, 1e-300):
+            break
+        t -= f1 / f2
+    return float(np.sqrt(max(r2(t)[0], 0.0))), float(t)
+
+
+def _phasor_rows(Z: np.ndarray, H: int, k: int) -> list[np.ndarray]:
+    """Coefficient-layout rows (n_coef·k, ...) -> list over h of phasor blocks (k, ...)."""
+    out = [Z[:k].astype(complex)]
+    for h in range(1, H + 1):
+        out.append(Z[(2 * h - 1) * k : 2 * h * k] - 1j * Z[2 * h * k : (2 * h + 1) * k])
+    return out
+
+
+def _to_coefficients(ph: list[np.ndarray], k: int) -> np.ndarray:
+    """Inverse of :func:`_phasor_rows` for vectors / column blocks (k, m) -> (n_coef·k, m)."""
+    rows = [ph[0].real]
+    for Ph in ph[1:]:
+        rows += [Ph.real, -Ph.imag]
+    return np.concatenate(rows, axis=0)
+
+
+@dataclass(frozen=True)
+class Gradient:
+    value: float
+    tau: float
+    dx: np.ndarray  # ∂A/∂x
+    dw: float  # ∂A/∂Ω
+    dp: np.ndarray  # ∂A/∂p (explicit, at fixed x and Ω)
+
+
+class PointSensitivity:
+    """All HB solves of one point (x, Ω) of system(p), factored once, reused for every query."""
+
+    def __init__(self, hb: HarmonicBalance, x: np.ndarray, speed: float, aft_p=None):
+        s = hb.system
+        self.hb, self.x, self.w = hb, np.asarray(x, dtype=float), float(speed)
+        self.H, self.k, self.n = hb.n_harmonics, hb.k, s.n_dof
+        self.B = hb.B.astype(complex)
+        mats = [sp.csc_matrix(m, dtype=float) for m in (s.K, s.M, s.C, s.G)]
+        self.K, self.M, self.C, self.G = mats
+        exc = s.excitation
+        self.f = np.asarray(exc.f_cos) - 1j * np.asarray(exc.f_sin)
+        self.power = exc.power
+        F, J, Jw = hb.nonlinear_coefficients(self.x, self.w)
+        self.Fph = _phasor_rows(F, self.H, self.k)
+        self.Jph = _phasor_rows(J, self.H, self.k)
+        self.Jwph = _phasor_rows(Jw, self.H, self.k)
+        self.Jp = None if aft_p is None else np.asarray(aft_p(self.x, self.w, hb.params))
+        self.Jpph = None if self.Jp is None else _phasor_rows(self.Jp, self.H, self.k)
+        self.solve, self.q, self.YB = [], [], []
+        dense = self.n <= 200
+        for h in range(self.H + 1):
+            D = self.dyn(h)
+            if dense:
+                lu = sla.lu_factor(D.toarray())
+                self.solve.append(lambda r, lu=lu: sla.lu_solve(lu, r))
+            else:
+                self.solve.append(spl.splu(D.tocsc()).solve)
+            rhs = np.column_stack([self.B, self.load(h) + self.B @ self.Fph[h]])
+            Y = self.solve[h](rhs)
+            self.YB.append(Y[:, : self.k])
+            self.q.append(Y[:, -1])
+        self.q = np.array(self.q)  # (H+1, n)
+
+    def dyn(self, h: int, K=None, M=None, C=None, G=None):
+        """D_h = K − (hΩ)² M + i hΩ (C + Ω G); with arguments, the same map of ∂K, ∂M, ∂C, ∂G."""
+        w = self.w
+        if K is None and M is None and C is None and G is None:
+            K, M, C, G = self.K, self.M, self.C, self.G
+        out = sp.csc_matrix((self.n, self.n), dtype=complex)
+        for m, c in ((K, 1.0), (M, -((h * w) ** 2)), (C, 1j * h * w), (G, 1j * h * w * w)):
+            if m is not None:
+                out = out + c * m
+        return out
+
+    def load(self, h: int) -> np.ndarray:
+        return self.w**self.power * self.f if h == 1 else np.zeros(self.n, dtype=complex)
+
+    # --- amplitude at a location ----------------------------------------------------------------
+    def amplitude(self, placement: np.ndarray, dplacement=None, derivs=None) -> Gradient:
+        """A at ``placement`` (n, 2) with ∂A/∂x, ∂A/∂Ω and, given ``derivs``, ∂A/∂p."""
+        P = self.q @ placement  # (H+1, 2) phasors
+        A, tau = orbit_max(P)
+        s = np.array([(np.exp(1j * np.arange(self.H + 1) * tau) @ P).real]).ravel()
+        g = [(s / max(A, 1e-300)) * np.exp(1j * h * tau) for h in range(self.H + 1)]
+        dx = np.zeros(self.x.size)
+        dw = 0.0
+        for h in range(self.H + 1):
+            a = placement @ g[h]  # dA = Re aᵀ dq_h
+            dx += (a @ self.YB[h] @ self.Jph[h]).real
+            dw += (a @ self.dq_dw(h)).real
+        dp = np.zeros(len(derivs or ()))
+        for i, d in enumerate(derivs or ()):
+            for h in range(self.H + 1):
+                dq = self.dq_dp(h, d)
+                dp[i] += (g[h] @ (placement.T @ dq)).real
+                if d.dlocations:
+                    dp[i] += (g[h] @ (d.dlocations[dplacement].T @ self.q[h])).real
+        return Gradient(A, tau, dx, float(dw), dp)
+
+    def dq_dw(self, h: int) -> np.ndarray:
+        w = self.w
+        dD = -2 * h * h * w * self.M + 1j * h * (self.C + 2 * w * self.G)
+        dF = (self.power / w) * self.load(h) if h == 1 else 0.0
+        rhs = -(dD @ self.q[h]) + dF + self.B @ self.Jwph[h]
+        return self.solve[h](rhs)
+
+    def dq_dp(self, h: int, d: Derivative) -> np.ndarray:
+        rhs = np.zeros(self.n, dtype=complex)
+        if d.param is not None:
+            rhs += self.B @ self.Jpph[h][:, d.param]
+        else:
+            rhs -= self.dyn(h, d.dK, d.dM, d.dC, d.dG) @ self.q[h]
+            rhs += d.dB @ self.Fph[h]
+        return self.solve[h](rhs)
+
+    # --- residual derivatives --------------------------------------------------------------------
+    def residual_dp(self, derivs: list[Derivative]) -> np.ndarray:
+        """∂R/∂p (n_x × n_p) in the coefficient layout of ``HarmonicBalance``."""
+        cols = []
+        for d in derivs:
+            ph = []
+            for h in range(self.H + 1):
+                dR = -(self.B.T @ self.dq_dp(h, d))
+                if d.dB is not None:
+                    dR -= d.dB.T @ self.q[h]
+                ph.append(dR)
+            cols.append(_to_coefficients(ph, self.k))
+        return np.column_stack(cols) if cols else np.zeros((self.x.size, 0))
+
+    def residual(self) -> np.ndarray:
+        """R = X − Bᵀ q in the coefficient layout (a consistency check against the HB engine)."""
+        X = _phasor_rows(self.x, self.H, self.k)
+        return _to_coefficients([X[h] - self.B.T @ self.q[h] for h in range(self.H + 1)], self.k)

@@ -1,0 +1,116 @@
+"""Verification of an optimum, independently of the optimiser's own peak evaluation.
+
+1. A full FRC of the optimal design by :func:`rotordesign.hb.frc` (its own, finer continuation
+   settings, stability labels), and the peak refined by :func:`rotordesign.hb.frc.refine_peak`
+   (a different refinement: finite-difference slope along the branch).
+2. Newmark steady state (:mod:`rotordesign.integrate.steady_state`) at the peak speed, started
+   from the HB orbit: an independent time-domain check of the HB amplitude itself.
+
+The verified peak must match the optimiser's within ``tolerance`` (1 %); otherwise ``ok`` is False
+and ``message`` says so in capitals, which the analysis copies into its summary.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from rotordesign.continuation.arclength import Settings
+from rotordesign.hb.frc import FRC, frc, refine_peak
+from rotordesign.hb.residual import HarmonicBalance
+from rotordesign.optimise.design import DesignSpace
+from rotordesign.optimise.peaks import PeakSettings
+
+RPM = 30.0 / np.pi
+
+
+@dataclass(frozen=True)
+class Verification:
+    ok: bool
+    message: str
+    rows: list[dict]  # per location: optimiser, continuation, newmark amplitudes and errors
+    frc: FRC = field(repr=False)
+    labelled: bool = True  # False: Floquet labelling failed, ``frc.stable`` is meaningless
+
+
+def verify(
+    space: DesignSpace,
+    p: np.ndarray,
+    settings: PeakSettings,
+    expected: dict[str, float],
+    tolerance: float = 0.01,
+    newmark: bool = True,
+    progress=print,
+) -> Verification:
+    system = space.system(p)
+    hb = HarmonicBalance(system, settings.n_harmonics, settings.n_time)
+    pl = space.placements(p)
+    locs = {n: pl[n] for n in expected}
+    fine = Settings(step=0.01, step_max=0.05)
+    note = ""
+    try:
+        res = frc(system, settings.speed_range, locs, hb=hb, settings=fine, stability="segments",
+                  eps_limit=settings.eps_stop)  # fmt: skip
+    except (np.linalg.LinAlgError, ValueError) as err:  # the Floquet labelling, not the branch
+        note = f" (stability not labelled: {type(err).__name__}: {err})"
+        progress(f"verify: stability labelling failed, FRC without it: {err}")
+        res = frc(system, settings.speed_range, locs, hb=hb, settings=fine, stability="none",
+                  eps_limit=settings.eps_stop)  # fmt: skip
+    rows, ok = [], res.status == "COMPLETED"
+    for name, a_opt in expected.items():
+        i = int(np.argmax(res.amplitude(name)))
+        if 0 < i < res.speeds.size - 1:
+            w, a = refine_peak(hb, res, pl[name], index=i)
+        else:
+            w, a = float(res.speeds[i]), float(res.amplitude(name)[i])
+        row = {"location": name, "optimiser_m": a_opt, "continuation_m": a,
+               "continuation_rpm": w * RPM, "rel_error": abs(a - a_opt) / a_opt,
+               "stable_at_peak": bool(res.stable[i])}  # fmt: skip
+        ok &= row["rel_error"] <= tolerance
+        if newmark:
+            row.update(_newmark(hb, res, i, name, pl[name], progress))
+            if row.get("newmark_rel_error") is not None and (row["stable_at_peak"] or note):
+                ok &= row["newmark_rel_error"] <= tolerance
+        rows.append(row)
+    if ok:
+        message = f"verified: continuation (and Newmark) peaks within {tolerance:.0%}"
+    else:
+        message = (
+            "VERIFICATION FAILED: "
+            + "; ".join(
+                f"{r['location']}: optimiser {r['optimiser_m']:.4e} m vs continuation "
+                f"{r['continuation_m']:.4e} m ({r['rel_error']:.2%})"
+                + (f", Newmark {r['newmark_m']:.4e} m" if r.get("newmark_m") else "")
+                for r in rows
+            )
+            + (f" [FRC status {res.status}: {res.message}]" if res.status != "COMPLETED" else "")
+        )
+    return Verification(ok, message + note, rows, res, labelled=not note)
+
+
+def _newmark(hb: HarmonicBalance, res: FRC, i: int, name, placement, progress) -> dict:
+    try:
+        from rotordesign.integrate.steady_state import SteadyStateOptions, steady_state
+    except ImportError:
+        return {"newmark_m": None, "newmark_rel_error": None}
+    w, x = float(res.speeds[i]), res.states[i]
+    n = hb.system.n_dof
+    Q = hb.response(x, w, np.eye(n))  # (H+1, n) phasors of the full state
+    h = np.arange(Q.shape[0])[:, None]
+    q0, v0 = Q.real.sum(axis=0), (1j * h * w * Q).real.sum(axis=0)
+    opts = SteadyStateOptions(steps_per_revolution=128, tol=1e-6, max_revolutions=200)
+    try:
+        ss = steady_state(hb.system, w, placement, options=opts, q0=q0, v0=v0)
+    except Exception as err:  # noqa: BLE001 — reported, not hidden
+        progress(f"verify: Newmark at {w * RPM:.1f} rpm failed: {err}")
+        return {"newmark_m": None, "newmark_rel_error": None, "newmark_note": str(err)}
+    a_hb = float(res.amplitude(name)[i])
+    a_nm = float(ss.amplitudes[0])
+    return {
+        "newmark_rpm": w * RPM,
+        "newmark_m": a_nm,
+        "hb_at_newmark_speed_m": a_hb,
+        "newmark_rel_error": abs(a_nm - a_hb) / a_hb,
+        "newmark_converged": ss.converged,
+    }

@@ -1,0 +1,149 @@
+"""Design optimisation against the true peak (issue 5), on a small stand-in FE rotor.
+
+tests/data/optimise_rotor.yaml: 1 m shaft, 14 nodes (56 DOFs), SFD at support s2. Its orbits are
+circular (isotropic rotor and SFD), so H = 1 is exact here and keeps the tests fast.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rotordesign.continuation import Settings
+from rotordesign.hb import HarmonicBalance, frc, orbit_amplitude
+from rotordesign.model.assembly import rotor_system
+from rotordesign.model.yaml_io import load_model
+from rotordesign.optimise import (
+    DesignProblem,
+    DesignSpace,
+    OptimiseSettings,
+    PeakEvaluator,
+    PeakSettings,
+    Variable,
+    grid_search,
+    optimise,
+    verify,
+)
+
+MODEL = Path(__file__).parent / "data" / "optimise_rotor.yaml"
+RPM = 30.0 / np.pi
+FAST = Settings(step=0.05, step_max=0.2)
+VARIABLES = [
+    Variable("supports.s2.sfd.C", 1.5e-5, 1.0e-4),
+    Variable("supports.s2.position", 0.55, 0.7),
+]
+
+
+def space(overrides=None) -> DesignSpace:
+    return DesignSpace(load_model(MODEL, overrides), VARIABLES, ("s2", "d2"))
+
+
+def evaluator(ds: DesignSpace, rpm=(1500.0, 9000.0)) -> PeakEvaluator:
+    ps = PeakSettings((rpm[0] / RPM, rpm[1] / RPM), n_harmonics=1, continuation=FAST)
+    return PeakEvaluator(ds, ps, ("d2",))
+
+
+def test_design_point_equals_numeric_assembly():
+    """Reference: the numeric assembly (rotor_system) at the baseline — an independent code path."""
+    ds = space()
+    s, ref = ds.system(ds.baseline()), rotor_system(ds.model)
+    for a in ("K", "M", "C", "G"):
+        assert abs(getattr(s, a) - getattr(ref, a)).max() <= 1e-9 * abs(getattr(ref, a)).max()
+    assert np.abs(s.placement - ref.placement).max() < 1e-14
+
+
+def test_peak_gradient_matches_central_differences():
+    """Reference: central differences of the re-traced, re-refined peak amplitude (gap C and
+    support position; the position 0.63 m is inside an element, away from a node)."""
+    ds = space()
+    ev = evaluator(ds, (3000.0, 4800.0))
+    p = np.array([6.0e-5, 0.63])
+    e = ev.evaluate(p)
+    peak = e.peaks["d2"][0]
+    assert not peak.boundary and peak.stationarity < 1e-6
+    for i, h in enumerate((1e-8, 1e-5)):
+        dp = np.zeros(2)
+        dp[i] = h
+        fd = (ev.evaluate(p + dp, False).peaks["d2"][0].amplitude
+              - ev.evaluate(p - dp, False).peaks["d2"][0].amplitude) / (2 * h)  # fmt: skip
+        assert peak.gradient[i] == pytest.approx(fd, rel=1e-4)
+    # the ε peak at the SFD (own location, divided by C) as well, w.r.t. C
+    h = 1e-8
+    fd = ev.evaluate(p + [h, 0], False).eps["s2"][0] - ev.evaluate(p - [h, 0], False).eps["s2"][0]
+    assert e.eps["s2"][1][0] == pytest.approx(fd / (2 * h), rel=1e-4)
+
+
+def test_bistable_design_returns_upper_branch_peak():
+    """A design with a fold pair (unbalance ×4, C = 1e-4 m). References: (1) the maximum over an
+    independent, finer FRC by rotordesign.hb.frc; (2) the naive fixed-grid epigraph — HB solved
+    at 60 grid speeds in a down-sweep — which sits on the lower branch in the bistable band and
+    under-reports the peak."""
+    ds = space({"unbalance.u1.me": 8.0e-4})
+    ev = evaluator(ds, (2500.0, 6000.0))
+    p = np.array([1.0e-4, 0.6])
+    e = ev.evaluate(p, gradient=False)
+    assert e.min_tangent < 0  # the branch folds: two stable solutions at some speeds
+    true_peak = e.peaks["d2"][0].amplitude
+    s = ds.system(p)
+    place = ds.placements(p)["d2"]
+    ref = frc(s, ev.settings.speed_range, {"d2": place}, n_harmonics=1,
+              settings=Settings(step=0.005, step_max=0.02), stability="none")  # fmt: skip
+    assert len(ref.folds) >= 2
+    assert true_peak >= ref.amplitude("d2").max() * (1 - 1e-9)
+    assert true_peak == pytest.approx(ref.amplitude("d2").max(), rel=2e-3)
+    hb = HarmonicBalance(s, 1)
+    x, naive = None, []
+    for w in np.linspace(*ev.settings.speed_range, 60)[::-1]:
+        try:
+            x = hb.solve(w, x)
+        except RuntimeError:  # the lower branch ended at its fold: the sweep jumps
+            x = hb.solve(w)
+        naive.append(orbit_amplitude(hb.response(x, w, place)))
+    assert max(naive) < 0.95 * true_peak
+
+
+def test_ipopt_optimum_beats_grid_and_is_verified():
+    """References: the best point of a 3×3 brute-force grid over the same box (the optimum must
+    be at least as good), and an independent finer continuation + Newmark run of the optimum
+    (must match the optimiser's peak within 1 %)."""
+    ds = space()
+    ev = evaluator(ds, (2000.0, 7000.0))
+    p0 = np.array([8.0e-5, 0.6])
+    ref = {"d2": ev.evaluate(p0, False).peaks["d2"][0].amplitude}
+    problem = DesignProblem(ev, OptimiseSettings(max_iter=12, tol=1e-4), ref)
+    result = optimise(problem, p0, progress=lambda _: None)
+    assert result.history and result.history[-1]["inf_pr"] < 1e-6
+    grid = grid_search(problem, 3, progress=lambda _: None)
+    assert result.objective <= grid.best[1] + 1e-9
+    assert all(v <= 0.9 + 1e-6 for v in result.eps.values())
+    check = verify(ds, result.p, ev.settings, result.peaks, newmark=True, progress=lambda _: None)
+    assert check.ok, check.message
+    assert check.rows[0]["rel_error"] < 0.01
+
+
+def test_analysis_writes_results(tmp_path):
+    """The analysis contract: CSV/markdown/figures written, JSON-serialisable summary that
+    reports the verification (reference: the same verification as the test above)."""
+    import json
+
+    from rotordesign.analyses.base import AnalysisContext
+    from rotordesign.analyses.optimise import Options, run
+    from rotordesign.analyses.optimise import Variable as OptVariable
+
+    ctx = AnalysisContext(load_model(MODEL), tmp_path, progress=lambda _: None, figures=True)
+    opts = Options(
+        variables=(OptVariable("supports.s2.sfd.C", 3e-5, 1e-4),),
+        objective_nodes=("d2",),
+        speed_range_rpm=(3000.0, 4800.0),
+        n_harmonics=1,
+        max_iter=6,
+        verify_newmark=False,
+    )
+    summary = run(ctx, opts)
+    json.dumps(summary)
+    assert summary["verified"], summary["verification"]
+    for f in ("ipopt_history.csv", "designs.csv", "designs.md", "verification.csv",
+              "frc_before.csv", "frc_after.csv", "optimise_frc.png"):  # fmt: skip
+        assert (tmp_path / f).stat().st_size > 0
