@@ -231,7 +231,18 @@ def reduced_system(system, speed_max: float, n_harmonics: int = 1, factor: float
     w_cut = max(factor, 2 * n_harmonics + 2) * speed_max
     keep = max(int(np.sum(w2 <= w_cut**2)), min(20, len(w2)))
     attach = np.linalg.solve(K, system.placement) if system.n_local else np.zeros((system.n_dof, 0))
-    T = np.hstack([phi[:, :keep], attach])
+    modes = phi[:, :keep]  # M-orthonormal
+    # M-orthogonalise the attachment shapes against the kept modes and drop the directions that
+    # are (numerically) already in their span — or shared by an SFD and a cubic law on one
+    # support — so that TᵀMT stays well conditioned (a near-dependent column made the reduced
+    # eigh fail with "not positive definite" on the paper rotor with an SFD at support 2)
+    rest = attach - modes @ (modes.T @ M @ attach)
+    if rest.shape[1]:
+        lam, V = sl.eigh(rest.T @ M @ rest)
+        scale = max(float(np.max(np.abs(np.diag(attach.T @ M @ attach)))), np.finfo(float).tiny)
+        ok = lam > 1e-12 * scale
+        rest = rest @ V[:, ok] / np.sqrt(lam[ok])
+    T = np.hstack([modes, rest])
     _, z = sl.eigh(T.T @ K @ T, T.T @ M @ T)  # M-orthonormal basis of the span
     T = T @ z
     nl = tuple(
