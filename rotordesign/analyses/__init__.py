@@ -18,6 +18,7 @@ ANALYSES: dict[str, str] = {
     "time": "rotordesign.analyses.time_response",
     "sweep": "rotordesign.analyses.sweep",
     "hb": "rotordesign.analyses.hb_response",
+    "fold_map": "rotordesign.analyses.fold_map",
     "optimise": "rotordesign.analyses.optimise",
 }
 

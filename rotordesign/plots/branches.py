@@ -49,9 +49,10 @@ def plot_frc(result, locations: Sequence[str] | None = None, ax=None, title: str
     ax.set_xlabel("spin speed [rpm]")
     ax.set_ylabel("amplitude (max orbit radius) [µm]")
     ax.grid(True, alpha=0.3)
-    ax.plot([], [], "k-", label="stable")
-    ax.plot([], [], "k--", label="unstable")
-    ax.plot([], [], "ko", mfc="none", label="fold")
+    if not any(t == "stable" for t in ax.get_legend_handles_labels()[1]):  # once per axes
+        ax.plot([], [], "k-", label="stable")
+        ax.plot([], [], "k--", label="unstable")
+        ax.plot([], [], "ko", mfc="none", label="fold")
     ax.legend(fontsize=8)
     if title:
         ax.set_title(title)

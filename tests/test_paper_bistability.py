@@ -1,0 +1,159 @@
+"""Bistability of the reconstructed paper rotor with the SFD at support 1 (results/bistability.md).
+
+The calibrated rotor has no fold for the paper's film data; the configuration of
+studies/sfd_support1_bistable.yaml (me × 3, β = 1e-4 s) has a bistable window near 2750–2880 rpm.
+The stable-branch HB-vs-Newmark check at five speeds (issue 4 item 5, first half) is
+tests/test_hb_jeffcott.py::test_paper_rotor_hb_matches_newmark_steady_states; this file checks the
+second half (both stable HB solutions inside the window are Newmark steady states, the middle one
+is left) and the fold-curve continuation in C against folds of plain FRCs.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rotordesign.analyses.hb_response import fold_boundary
+from rotordesign.continuation import Settings
+from rotordesign.hb import HarmonicBalance, frc, orbit_amplitude
+
+PAPER = Path(__file__).parents[1] / "studies" / "paper_rotor.yaml"
+RPM = 30.0 / np.pi
+SFD = {"mu": 0.02976, "R": 0.025, "L": 0.005, "C": 5.45e-5}
+BISTABLE = {"unbalance.u6.me": 3 * 2.39121e-4, "damping.rayleigh.beta": 1.0e-4}
+WINDOW_RPM = (2600.0, 3000.0)
+
+pytestmark = pytest.mark.skipif(not PAPER.exists(), reason="paper rotor model not present")
+
+
+def _system(C: float = 5.45e-5):
+    from rotordesign.model.assembly import assemble, rotor_system
+    from rotordesign.model.yaml_io import load_model
+
+    model = load_model(PAPER, {"supports.support1.sfd": {**SFD, "C": C}, **BISTABLE})
+    rotor = assemble(model)
+    return rotor, rotor_system(model, rotor)
+
+
+def _settings(step_rpm: float = 5.0) -> Settings:
+    return Settings(step=0.01, step_max=0.05, max_dlam=step_rpm / np.diff(WINDOW_RPM)[0])
+
+
+@pytest.fixture(scope="module")
+def window():
+    rotor, system = _system()
+    hb = HarmonicBalance(system, 1)
+    lo, hi = (s / RPM for s in WINDOW_RPM)
+    p1 = rotor.support_placement("support1")
+    res = frc(system, (lo, hi), {"support1": p1}, 1, None, _settings(), "segments", 0.97, hb=hb)
+    return rotor, system, hb, res
+
+
+def _solutions_at(hb, res, w):
+    """All HB solutions of the branch at speed w: each crossing interpolated, then Newton."""
+    out = []
+    for j in range(len(res.speeds) - 1):
+        a, b = res.speeds[j], res.speeds[j + 1]
+        if (a - w) * (b - w) <= 0 and a != b:
+            s = (w - a) / (b - a)
+            x = hb.solve(w, (1 - s) * res.states[j] + s * res.states[j + 1])
+            out.append((x, bool(res.stable[j] and res.stable[j + 1])))
+    return out
+
+
+def test_window_has_two_folds_and_an_unstable_middle_branch(window):
+    """Reference: a fold pair bounds three coexisting solutions, the middle one a saddle
+    (Floquet multiplier > 1), the outer two stable — the standard fold-pair structure."""
+    _, _, hb, res = window
+    assert len(res.folds) == 2
+    w_up, w_down = sorted(f.speed for f in res.folds)[::-1]  # speed max first, then speed min
+    assert 2700 < w_down * RPM < w_up * RPM < 2950
+    w = 0.5 * (w_up + w_down)
+    sols = _solutions_at(hb, res, w)
+    assert len(sols) == 3
+    radius = [np.linalg.norm(hb.local_orbit(x), axis=1).max() for x, _ in sols]  # at the SFD
+    order = np.argsort(radius)
+    assert [sols[i][1] for i in order] == [True, False, True]
+
+
+def test_newmark_reaches_both_stable_hb_states_and_leaves_the_middle(window):
+    """Reference: Newmark (rotordesign.integrate, 128 steps/rev), an independent time-domain
+    method. Started from each stable HB state inside the window it stays there (amplitude at
+    support 1 within 1 % of HB); started 1 % off the unstable middle state it leaves it for one of
+    the two stable states."""
+    from rotordesign.integrate.steady_state import SteadyStateOptions, steady_state
+
+    rotor, system, hb, res = window
+    w = 0.5 * sum(f.speed for f in res.folds)
+    p1 = rotor.support_placement("support1")
+    n = system.n_dof
+    sols = _solutions_at(hb, res, w)
+    amps = [orbit_amplitude(hb.response(x, w, p1)) for x, _ in sols]
+    order = np.argsort(amps)
+    lo, mid, hi = (sols[i] for i in order)
+    a_lo, a_mid, a_hi = (amps[i] for i in order)
+    assert a_hi > 1.3 * a_lo  # two clearly distinct stable states
+
+    def newmark_from(x, scale=1.0):
+        P = hb.response(x, w, np.eye(n))  # full-model phasors (H+1 × n)
+        h = np.arange(P.shape[0])[:, None]
+        q0, v0 = P.sum(axis=0).real * scale, (1j * h * w * P).sum(axis=0).real * scale
+        ss = steady_state(system, w, p1, q0=q0, v0=v0, options=SteadyStateOptions(tol=1e-6))
+        assert ss.converged and ss.period == 1
+        return float(ss.amplitudes[0])
+
+    assert newmark_from(lo[0]) == pytest.approx(a_lo, rel=1e-2)
+    assert newmark_from(hi[0]) == pytest.approx(a_hi, rel=1e-2)
+    # the saddle's unstable manifold leads to both stable states: 1 % inwards lands on the small
+    # orbit, 1 % outwards on the large one
+    assert newmark_from(mid[0], 0.99) == pytest.approx(a_lo, rel=1e-2)
+    assert newmark_from(mid[0], 1.01) == pytest.approx(a_hi, rel=1e-2)
+    assert min(a_hi - a_mid, a_mid - a_lo) > 0.05 * a_mid  # and both are far from the middle
+
+
+def test_fold_curve_in_C_passes_through_the_folds_of_frcs(window):
+    """Reference: the fold speeds of a plain FRC traced at another clearance (tangent sign change,
+    refined by regula falsi) must lie on the fold curve continued in C from C = 5.45e-5 m by the
+    minimally augmented system — two different algorithms for the same points."""
+    _, _, hb, res = window
+    C1 = 5.6e-5
+    settings = Settings(step=0.01, step_max=0.1, max_dlam=0.1)
+    for k in (0, 1):
+        curve = fold_boundary(hb, res, "support1.sfd", "C", (5.45e-5, C1), k, settings)
+        assert curve.status == "COMPLETED" and not curve.turns
+        assert curve.params[-1] == pytest.approx(C1)
+        rotor, system = _system(C1)
+        lo, hi = (s / RPM for s in WINDOW_RPM)
+        check = frc(system, (lo, hi), {}, 1, None, _settings(), "none", 0.97)
+        nearest = min(abs(f.speed - curve.speeds[-1]) for f in check.folds)
+        assert nearest * RPM < 0.05
+
+
+def test_fold_map_analysis_writes_the_curve_and_its_checks(tmp_path):
+    """The `fold_map` analysis end to end on the bistable configuration: its own check FRC at the
+    far end of the curve (reference: folds found by plain continuation) lies on the curve, and a
+    start without folds is refused with a reason."""
+    import json
+
+    from rotordesign.analyses import get_analysis
+    from rotordesign.analyses.base import AnalysisContext
+    from rotordesign.model.yaml_io import load_model
+
+    mod = get_analysis("fold_map")
+    opts = mod.Options(param_end=5.6e-5, check_values=(5.6e-5,), speed_range_rpm=WINDOW_RPM)
+    model = load_model(PAPER, {"supports.support1.sfd": SFD, **BISTABLE})
+    ctx = AnalysisContext(model, tmp_path, progress=lambda s: None, nodes=("support1",))
+    summary = mod.run(ctx, opts)
+    json.dumps(summary)
+    assert summary["curve_status"] == "COMPLETED" and summary["turns"] == []
+    (check,) = summary["checks"]
+    (on_curve,) = check["curve_rpm"]
+    assert min(abs(r - on_curve) for r in check["folds_rpm"]) < 0.05
+    assert (tmp_path / "fold_map.png").stat().st_size > 10_000
+    header = (tmp_path / "fold_map.csv").read_text().splitlines()[0]
+    assert header == "C,fold_speed_rpm,fold_speed_hz,local_radius_m,eps"
+    calibrated = load_model(PAPER, {"supports.support1.sfd": SFD})
+    with pytest.raises(ValueError, match="not bistable"):
+        mod.run(AnalysisContext(calibrated, tmp_path / "cal", progress=lambda s: None), opts)
