@@ -196,18 +196,30 @@ def _modal(args: argparse.Namespace) -> int:
 
 def _run(args: argparse.Namespace) -> int:
     from rotordesign.errors import InputError
-    from rotordesign.model.yaml_io import read_yaml
+    from rotordesign.model.yaml_io import model_from_mapping, read_yaml
     from rotordesign.study.runner import format_report, run_study
     from rotordesign.study.schema import is_study_mapping, load_study
 
+    paths = []
     for path in args.studies:  # every input valid before any case runs
-        if not is_study_mapping(read_yaml(path)):
+        data = read_yaml(path)
+        if is_study_mapping(data):
+            paths.append(path)
+        elif isinstance(data, dict) and "shaft" in data:  # a model file (`run studies/*.yaml`)
+            try:
+                model_from_mapping(data, path)
+            except InputError as e:  # a broken model is still an error
+                where = f"{e.path}: " if e.path else ""
+                reason = f"not a study file; as a model: {where}{e.reason}"
+                raise InputError(path, "", reason) from None
+            print(f"{path}: a model file, not a study: skipped", flush=True)
+        else:
             raise InputError(path, "", "not a study file (needs study:, model:, analysis:)")
-    studies = [load_study(path) for path in args.studies]
+    studies = [load_study(path) for path in paths]
     names = [s.name for s in studies]
     for name in names:
         if names.count(name) > 1:
-            raise InputError(args.studies[names.index(name)], "study", f"{name!r} given twice")
+            raise InputError(paths[names.index(name)], "study", f"{name!r} given twice")
     reports = []
     for study in studies:
         reports.append(

@@ -72,13 +72,49 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
     )  # fmt: skip
     ctx.out_dir.mkdir(parents=True, exist_ok=True)
     write_csv(result, ctx.out_dir / "hb_frc.csv")
+    ref, changes = _vs_linear(ctx, result, options)
     if ctx.figures:
         fig = plot_frc(result, title=f"{ctx.model.name}: HB FRC (H = {options.n_harmonics})")
+        _draw_linear(fig.axes[0], ref, result.locations)
         fig.savefig(ctx.out_dir / "hb_frc.png", dpi=120)
     summary = summarise(result)
+    summary["peaks_vs_linear"] = [c.as_dict() for c in changes]
     summary["time_s"] = time.perf_counter() - start
     ctx.progress(f"hb: {len(result.speeds)} points, {len(result.folds)} folds, {result.message}")
     return summary
+
+
+def _vs_linear(ctx: AnalysisContext, result: FRC, options: Options):
+    """Linear reference (no SFD / cubic force) and the peak changes near each critical speed;
+    writes ``linear_reference.csv`` and ``peaks.csv`` (see rotordesign/study/peaks.py)."""
+    from rotordesign.study import peaks
+
+    ref = peaks.linear_reference(ctx.model, result.locations, options.speed_range_rpm)
+    amps = {n: result.amplitude(n) for n in result.locations}
+    changes = peaks.compare(result.speeds * RPM, amps, result.stable, ref)
+    peaks.write_csv(changes, ctx.out_dir / "peaks.csv")
+    np.savetxt(ctx.out_dir / "linear_reference.csv",
+               np.column_stack([ref.rpm] + [ref.amplitudes[n] for n in result.locations]),
+               delimiter=",", header=",".join(["speed_rpm"] + [f"amplitude_{n}_m" for n in
+               result.locations]), comments="")  # fmt: skip
+    for line in peaks.format_table(changes):
+        ctx.progress(f"hb: {line}")
+    return ref, changes
+
+
+def _draw_linear(ax, ref, names) -> None:
+    for j, n in enumerate(names):
+        ax.plot(ref.rpm, ref.amplitudes[n] * 1e6, ":", color=f"C{j}", lw=1.0,
+                label=f"{n}, linear (no SFD / cubic)")  # fmt: skip
+    ax.legend(fontsize=8)
+
+
+def _read_linear(path: Path):
+    from rotordesign.study.peaks import LinearReference
+
+    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    names = [h[len("amplitude_") : -2] for h in path.read_text().splitlines()[0].split(",")[1:]]
+    return LinearReference((), data[:, 0], {n: data[:, j + 1] for j, n in enumerate(names)})
 
 
 def summarise(result: FRC) -> dict:
@@ -124,9 +160,19 @@ def combine(cases: list[tuple[dict, dict, Path]], out_dir: Path) -> dict:
             curves.append((label or case_dir.name, read_csv(path)))
     if not curves:
         return {"n_curves": 0}
-    fig = plot_overlay(curves, curves[0][1].locations[0])
-    fig.savefig(out_dir / "hb_frc_overlay.png", dpi=120)
-    return {"n_curves": len(curves)}
+    lin = cases[0][2] / "linear_reference.csv"  # the same linear rotor for every case
+    for k, loc in enumerate(curves[0][1].locations):
+        fig = plot_overlay(curves, loc)
+        if lin.exists():
+            ref = _read_linear(lin)
+            fig.axes[0].plot(ref.rpm, ref.amplitudes[loc] * 1e6, "k:", lw=1.0,
+                             label="linear (no SFD / cubic)")  # fmt: skip
+            fig.axes[0].legend(fontsize=8)
+        fig.savefig(out_dir / f"hb_frc_overlay_{loc}.png", dpi=120)
+        if k == 0:
+            fig.savefig(out_dir / "hb_frc_overlay.png", dpi=120)
+    peaks = {case_dir.name: s.get("peaks_vs_linear", []) for _, s, case_dir in cases}
+    return {"n_curves": len(curves), "peaks_vs_linear": peaks}
 
 
 @dataclass(frozen=True)
