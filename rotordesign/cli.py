@@ -102,6 +102,11 @@ def _parser() -> argparse.ArgumentParser:
         help="run cases on a Dask distributed scheduler (needs dask[distributed])",
     )
     run.add_argument("--no-figures", action="store_true", help="skip figures (CSV/JSON only)")
+    run.add_argument(
+        "--rerun",
+        action="store_true",
+        help="recompute finished cases too (each is replaced only once its new result is written)",
+    )
     run.set_defaults(command=_run)
     return p
 
@@ -230,6 +235,7 @@ def _run(args: argparse.Namespace) -> int:
                 figures=not args.no_figures,
                 scheduler=args.scheduler,
                 echo=lambda line: print(line, flush=True),
+                rerun=args.rerun,
             )
         )
     for report in reports:

@@ -93,6 +93,33 @@ def test_rerun_skips_finished_cases_and_reruns_stale_ones(tmp_path):
     assert all(r["summary"]["speeds_rpm"] == [5.0] for r in case_records(tmp_path / "r").values())
 
 
+def test_rerun_flag_recomputes_finished_cases(tmp_path):
+    """``rerun=True`` recomputes done cases (new timestamps), with the same closed-form result."""
+    path = write_study(tmp_path, n=2)
+    run_study(load_study(path), tmp_path / "r", jobs=1, echo=quiet)
+    before = case_records(tmp_path / "r")
+    time.sleep(1.1)  # `finished` has one-second resolution
+    again = run_study(load_study(path), tmp_path / "r", jobs=1, echo=quiet, rerun=True)
+    assert again.count("done") == 2 and again.count("skipped") == 0
+    after = case_records(tmp_path / "r")
+    for k, rec in after.items():
+        assert rec["finished"] != before[k]["finished"]
+        assert rec["summary"]["deflection"] == before[k]["summary"]["deflection"]
+    assert not list((tmp_path / "r/kb/cases").glob(".old-*"))  # old results cleaned up
+
+
+def test_a_result_set_aside_by_a_killed_swap_is_restored(tmp_path):
+    """A run killed between setting an old result aside (.old-<id>) and moving the new one in
+    must not lose the old one: the next run restores it and skips the case."""
+    path = write_study(tmp_path, n=2)
+    run_study(load_study(path), tmp_path / "r", jobs=1, echo=quiet)
+    cases = tmp_path / "r/kb/cases"
+    victim = sorted(p for p in cases.iterdir() if not p.name.startswith("."))[0]
+    victim.rename(cases / f".old-{victim.name}")  # the state a kill would leave
+    again = run_study(load_study(path), tmp_path / "r", jobs=1, echo=quiet)
+    assert again.count("skipped") == 2 and (cases / victim.name / "case.json").is_file()
+
+
 def test_failed_cases_are_recorded_and_the_study_goes_on(tmp_path):
     """Cases with Σk_b > 4.5e6 (left k_b ≥ 4e6) raise; the other three finish."""
     study = load_study(write_study(tmp_path, ", fail_above_kb: 4.5e6"))

@@ -85,12 +85,15 @@ def run_study(
     figures: bool = True,
     scheduler: str | None = None,
     echo: Callable[[str], None] = print,
+    rerun: bool = False,
 ) -> StudyReport:
     """Run every unfinished case of ``study``; return what happened to each.
 
     ``jobs``: worker processes (default: one per CPU, serial when one case is left);
     ``scheduler``: address of a Dask distributed scheduler (needs ``dask[distributed]`` and a
     file system shared with the workers). ``figures=False`` overrides the study's outputs.
+    ``rerun=True`` recomputes finished cases too; each old result stays until its new one has
+    been written, so an interrupted rerun still loses nothing.
     """
     start = time.perf_counter()
     started = time.strftime("%Y-%m-%dT%H:%M:%S%z")
@@ -103,7 +106,8 @@ def run_study(
     for case in study.cases:
         fp = fingerprint(study, case)
         record = read_case(cases_dir / case.case_id)
-        if record and record.get("status") == "done" and record.get("fingerprint") == fp:
+        finished = record and record.get("status") == "done" and record.get("fingerprint") == fp
+        if finished and not rerun:
             done[case.case_id] = CaseOutcome(case.case_id, case.values, "skipped", "", 0.0)
             echo(f"{study.name} {case.case_id}: skipped (finished earlier)")
             continue
@@ -186,10 +190,12 @@ def run_case(task: _Task) -> CaseOutcome:
     }
     write_json(tmp / "case.json", record)
     final = task.cases_dir / task.case_id
-    if final.exists():  # an earlier failed or stale result
-        shutil.rmtree(final)
+    old = task.cases_dir / f".old-{task.case_id}"
+    if final.exists():  # an earlier result (failed, stale, or --rerun): set aside, not deleted,
+        os.replace(final, old)  # until the new one is in place (restored if killed in between)
     os.replace(tmp, final)
     _fsync_dir(task.cases_dir)
+    shutil.rmtree(old, ignore_errors=True)
     return CaseOutcome(task.case_id, task.values, status, reason, elapsed)
 
 
@@ -271,6 +277,12 @@ def _ignore_sigint() -> None:
 def _remove_temporaries(cases_dir: Path) -> None:
     for tmp in cases_dir.glob(".tmp-*"):
         shutil.rmtree(tmp, ignore_errors=True)
+    for old in cases_dir.glob(".old-*"):  # a run killed while swapping in a new result
+        final = cases_dir / old.name.removeprefix(".old-")
+        if final.exists():
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            os.replace(old, final)
 
 
 def _fsync_dir(path: Path) -> None:
