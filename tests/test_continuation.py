@@ -90,3 +90,35 @@ def test_max_dlam_limits_the_parameter_step():
     br = trace(Line(), np.zeros(1), (0.0, 1.0), x_scale=1e3, settings=s)
     assert br.status is Status.COMPLETED
     assert np.max(np.diff(br.lam)) <= 0.02 + 1e-12 and len(br.lam) >= 51
+
+
+def test_check_sees_the_start_point():
+    """Review defect 2: the start point never went through ``check`` (the branch COMPLETED from a
+    start beyond the limit). A failing start gives a one-point STOPPED branch with the reason."""
+    p = Cubic()
+    stop = lambda x, lam: "start beyond limit" if lam <= -1.0 else None  # noqa: E731
+    br = trace(p, np.array([_root(p, -1.0)]), (-1.0, 1.0), x_scale=1.0, check=stop)
+    assert br.status is Status.STOPPED and br.message == "start beyond limit"
+    assert br.lam.tolist() == [-1.0]
+
+
+def test_check_sees_the_point_landed_on_the_bound():
+    """Review defect 2: the point landed on the range bound skipped ``check`` (COMPLETED with a
+    last point beyond the limit, e.g. ε = 0.512 > 0.5). Now it stops before it."""
+    p = Cubic()
+    stop = lambda x, lam: "at the bound" if lam >= 1.0 else None  # noqa: E731
+    br = trace(p, np.array([_root(p, -1.0)]), (-1.0, 1.0), x_scale=1.0, check=stop)
+    assert br.status is Status.STOPPED and br.message == "at the bound"
+    assert br.lam.max() < 1.0
+
+
+def test_check_sees_refined_fold_points():
+    """Review defect 2: refined fold points skipped ``check``. The first fold of the S-curve is at
+    λ_f = 2/(3√3) (analytic), where λ peaks along the branch; a limit just below λ_f is crossed
+    only at the fold, which must end the branch there with the check's message."""
+    p = Cubic()
+    lam_f = 2 / (3 * np.sqrt(3))
+    stop = lambda x, lam: "fold beyond limit" if lam >= lam_f - 1e-9 else None  # noqa: E731
+    br = trace(p, np.array([_root(p, -1.0)]), (-1.0, 1.0), x_scale=1.0, check=stop)
+    assert br.status is Status.STOPPED and br.message == "fold beyond limit"
+    assert not br.folds and br.lam.max() < lam_f - 1e-9

@@ -305,3 +305,67 @@ def test_paper_rotor_hb_matches_newmark_steady_states():
         assert ss.converged
         amp_hb = [orbit_amplitude(hb.response(x, w, rotor.support_placement(m))) for m in names]
         assert np.allclose(ss.amplitudes, amp_hb, rtol=1e-2), rpm
+
+
+def _small_rotor_hb(tmp_path, **options):
+    from rotordesign.analyses import get_analysis
+    from rotordesign.analyses.base import AnalysisContext
+    from rotordesign.model.yaml_io import load_model
+
+    data = Path(__file__).parent / "data" / "good" / "small_rotor.yaml"
+    sfd = {"mu": 0.03, "R": 0.025, "L": 0.005, "C": 5.0e-5}
+    model = load_model(data, {"supports.left.sfd": sfd})
+    mod = get_analysis("hb")
+    opts = mod.Options(speed_range_rpm=(1500.0, 3500.0), n_harmonics=1, **options)
+    ctx = AnalysisContext(model, tmp_path, progress=lambda s: None, nodes=("left",), figures=False)
+    return mod, ctx, opts
+
+
+def test_stability_none_is_not_evaluated_and_peaks_use_all_points(tmp_path):
+    """Review defect 3: with ``stability: none`` every point was labelled unstable, so the peaks
+    were taken over no points (peaks.csv NaN, summary peak −inf). Now stability is 'not
+    evaluated': empty CSV column, peaks over all points (reference: the branch maximum), said so."""
+    import json
+
+    from rotordesign.hb.frc import read_csv
+
+    mod, ctx, opts = _small_rotor_hb(tmp_path, stability="none")
+    summary = mod.run(ctx, opts)
+    back = read_csv(tmp_path / "hb_frc.csv")
+    assert not back.stability_evaluated
+    rows = (tmp_path / "hb_frc.csv").read_text().splitlines()[1:]
+    assert all(r.split(",")[-2] == "" for r in rows)
+    peak = summary["peak_stable"]["left"]
+    assert abs(peak["amplitude_m"] / back.amplitude("left").max() - 1) < 1e-9  # CSV: 10 digits
+    assert not summary["stability_evaluated"] and "not evaluated" in summary["peaks_over"]
+    (p1,) = summary["peaks_vs_linear"]
+    assert not p1["stable_only"] and np.isfinite(p1["amplitude_m"])
+    assert p1["amplitude_m"] >= peak["amplitude_m"]  # parabola-refined vs sampled maximum
+    json.dumps(summary, allow_nan=False)
+
+
+def test_truncated_branch_fails_the_case_with_the_reason(tmp_path, monkeypatch):
+    """Review defect 4: a branch cut short by the continuation (here MAX_STEPS) was a 'done' case
+    whose peaks came from the cut branch. Now BranchIncomplete (a RuntimeError) says where and
+    why; the partial CSV is kept for diagnosis."""
+    from functools import partial
+
+    import rotordesign.analyses.hb_response as hbr
+    from rotordesign.continuation import Settings
+
+    monkeypatch.setattr(hbr, "Settings", partial(Settings, max_steps=30))
+    mod, ctx, opts = _small_rotor_hb(tmp_path, stability="none")
+    with pytest.raises(hbr.BranchIncomplete, match=r"stopped at \d+ rpm .*max_steps") as err:
+        mod.run(ctx, opts)
+    assert isinstance(err.value, RuntimeError)
+    assert len((tmp_path / "hb_frc.csv").read_text().splitlines()) == 31
+
+
+def test_eps_limit_stop_is_a_reported_result_not_a_failure(tmp_path):
+    """An ε-limit stop is a legitimate end (review defect 4): the case gives a summary that says
+    it is incomplete, where it stopped and why; every point is within the limit (defect 2)."""
+    mod, ctx, opts = _small_rotor_hb(tmp_path, stability="none", eps_limit=0.5)
+    summary = mod.run(ctx, opts)
+    assert summary["status"] == "STOPPED" and not summary["complete"]
+    assert "ε" in summary["message"] and summary["eps_max"]["left.sfd"] < 0.5
+    assert summary["speed_range_traced_rpm"][1] < 3500.0

@@ -1,5 +1,6 @@
 """Peak read-off near each critical speed (rotordesign/study/peaks.py)."""
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -61,3 +62,30 @@ def test_compare_uses_stable_points_and_reports_the_branch_maximum():
     (c,) = compare(rpm, {"s": amp}, stable, ref)
     assert c.amplitude_m == 1.5 and c.rpm == 1000.0 and c.branch_max_m == 2.0
     assert abs(c.d_amplitude_pct - 100 * (1.5 / 1.6 - 1)) < 1e-9 and abs(c.d_hz) < 1e-9
+
+
+def test_compare_without_stability_takes_all_points():
+    # Review defect 3: stability not evaluated (None) used to mean "no point stable", giving NaN.
+    # Reference: the hand-made branch's maximum 2.0 at 1050 rpm (a fold tip: sample kept).
+    rpm = np.array([900.0, 950.0, 1000.0, 1040.0, 1050.0, 1030.0, 1060.0, 1100.0])
+    amp = np.array([1.0, 1.2, 1.5, 1.8, 2.0, 0.9, 0.7, 0.6])
+    ref = LinearReference(
+        (1000.0,), np.array([900.0, 1000.0, 1100.0]), {"s": np.array([1, 1.6, 1])}
+    )
+    (c,) = compare(rpm, {"s": amp}, None, ref)
+    assert c.amplitude_m == 2.0 and c.rpm == 1050.0 and not c.stable_only
+
+
+def test_json_writer_writes_null_for_non_finite_numbers(tmp_path):
+    # Review defect 3: a −inf peak went into case.json as non-standard "-Infinity".
+    from rotordesign.study.manifest import write_json
+
+    path = tmp_path / "case.json"
+    write_json(path, {"a": float("-inf"), "b": [np.float64("nan"), 1.5], "c": np.array([np.inf])})
+
+    def refuse(token):
+        raise ValueError(f"non-standard JSON constant {token}")
+
+    assert json.loads(path.read_text(), parse_constant=refuse) == {
+        "a": None, "b": [None, 1.5], "c": [None]
+    }  # fmt: skip

@@ -4,6 +4,13 @@ Writes ``hb_frc.csv`` (speed [rpm, Hz], amplitude per node [m], max ε per SFD, 
 ``hb_frc.png``; ``combine`` overlays the FRCs of all grid cases at the first node.
 Also provides :func:`fold_boundary`, the fold continuation in an SFD/cubic parameter (the
 boundary of the bistable region in the (parameter, speed) plane).
+
+How a branch ends decides the case's outcome. Reaching the end of the speed range (COMPLETED) or
+an SFD's ε reaching ``eps_limit`` (STOPPED: a legitimate, reported end; the summary says
+``complete: false`` and where it stopped) give a result. A branch cut short by the continuation
+itself (STEP_TOO_SMALL, MAX_STEPS), or an ε limit already exceeded at the first speed, is not a
+result: :class:`BranchIncomplete` is raised, after the partial CSV and figure are written for
+diagnosis, so the study records the case as failed with the reason.
 """
 
 from __future__ import annotations
@@ -15,11 +22,15 @@ from pathlib import Path
 import numpy as np
 
 from rotordesign.analyses.base import AnalysisContext
-from rotordesign.continuation import Settings, trace_fold_curve
+from rotordesign.continuation import Settings, Status, trace_fold_curve
 from rotordesign.hb import HarmonicBalance, frc, write_csv
 from rotordesign.hb.frc import FRC, read_csv
 
 RPM = 30.0 / np.pi
+
+
+class BranchIncomplete(RuntimeError):
+    """The HB branch ended before the end of the speed range for a reason other than ε."""
 
 
 @dataclass(frozen=True)
@@ -27,7 +38,7 @@ class Options:
     speed_range_rpm: tuple[float, float] = (2000.0, 5000.0)
     n_harmonics: int = 3  # plus the static term
     n_time: int = 0  # AFT samples per period; 0: 8H + 8
-    stability: str = "segments"  # all | segments | none
+    stability: str = "segments"  # all | segments | none (not evaluated: peaks over all points)
     eps_limit: float = 0.95  # stop the branch where an SFD's ε exceeds this
     step: float = 0.01  # initial arclength step (scaled: the speed range is 1)
     step_max: float = 0.05
@@ -77,11 +88,26 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
         fig = plot_frc(result, title=f"{ctx.model.name}: HB FRC (H = {options.n_harmonics})")
         _draw_linear(fig.axes[0], ref, result.locations)
         fig.savefig(ctx.out_dir / "hb_frc.png", dpi=120)
+    _raise_if_incomplete(result, options)
     summary = summarise(result)
     summary["peaks_vs_linear"] = [c.as_dict() for c in changes]
     summary["time_s"] = time.perf_counter() - start
     ctx.progress(f"hb: {len(result.speeds)} points, {len(result.folds)} folds, {result.message}")
     return summary
+
+
+def _raise_if_incomplete(result: FRC, options: Options) -> None:
+    lo, hi = options.speed_range_rpm
+    stopped = result.status == Status.STOPPED.name
+    if result.status == Status.COMPLETED.name or (stopped and len(result.speeds) > 1):
+        return
+    where = f"{result.speeds[-1] * RPM:.0f} rpm (range {lo:g}–{hi:g} rpm)"
+    reason = result.message if stopped else Status[result.status].value
+    raise BranchIncomplete(
+        f"HB branch stopped at {where}: {reason}"
+        + ("" if stopped else f" [{result.message}]")
+        + "; partial branch in hb_frc.csv"
+    )
 
 
 def _vs_linear(ctx: AnalysisContext, result: FRC, options: Options):
@@ -91,7 +117,8 @@ def _vs_linear(ctx: AnalysisContext, result: FRC, options: Options):
 
     ref = peaks.linear_reference(ctx.model, result.locations, options.speed_range_rpm)
     amps = {n: result.amplitude(n) for n in result.locations}
-    changes = peaks.compare(result.speeds * RPM, amps, result.stable, ref)
+    stable = result.stable if result.stability_evaluated else None
+    changes = peaks.compare(result.speeds * RPM, amps, stable, ref)
     peaks.write_csv(changes, ctx.out_dir / "peaks.csv")
     np.savetxt(ctx.out_dir / "linear_reference.csv",
                np.column_stack([ref.rpm] + [ref.amplitudes[n] for n in result.locations]),
@@ -118,17 +145,28 @@ def _read_linear(path: Path):
 
 
 def summarise(result: FRC) -> dict:
-    stable = result.stable
+    """Status, folds, bistable bands, peaks and max ε of a branch (plain JSON types).
+
+    The peaks are taken over the stable points, or over all points where stability was not
+    evaluated (``peaks_over`` says which); a location without stable points gets None."""
+    evaluated = result.stability_evaluated
+    stable = result.stable if evaluated else np.ones(len(result.speeds), dtype=bool)
     peaks = {}
     for j, name in enumerate(result.locations):
+        if not np.any(stable):
+            peaks[name] = None
+            continue
         amp = np.where(stable, result.amplitudes[:, j], -np.inf)
-        i = int(np.argmax(amp)) if np.any(stable) else int(np.argmax(result.amplitudes[:, j]))
+        i = int(np.argmax(amp))
         w = float(result.speeds[i])
         peaks[name] = {"rpm": w * RPM, "hz": w / 2 / np.pi, "amplitude_m": float(amp[i])}
     up, down = result.jump_speeds["up"], result.jump_speeds["down"]
+    speeds = result.speeds
     return {
         "status": result.status,
         "message": result.message,
+        "complete": result.status == Status.COMPLETED.name,
+        "speed_range_traced_rpm": [float(x * RPM) for x in (min(speeds), max(speeds))],
         "n_points": int(len(result.speeds)),
         "folds": [
             {
@@ -143,6 +181,8 @@ def summarise(result: FRC) -> dict:
         "bistable_rpm": [
             [d * RPM, u * RPM] for d, u in zip(sorted(down), sorted(up), strict=False)
         ],
+        "stability_evaluated": evaluated,
+        "peaks_over": "stable points" if evaluated else "all points (stability not evaluated)",
         "peak_stable": peaks,
         "eps_max": {e: float(result.eps[:, i].max()) for i, e in enumerate(result.eps_names)},
     }

@@ -143,6 +143,9 @@ def trace(
     """Trace the branch from λ = lam_range[0] towards lam_range[1] (either order), x0 a guess.
 
     Points outside the λ interval end the branch (the last point lands exactly on the bound).
+    ``check`` sees every point that would enter the branch: the start, each accepted step, each
+    refined fold and the point landed on the bound. A reason from it ends the branch (status
+    STOPPED) before that point, except at the start: a start that fails gives a one-point branch.
     """
     from rotordesign.continuation.folds import refine_fold
 
@@ -156,7 +159,10 @@ def trace(
     t = S.tangent(S.eval(y)[1], np.append(np.zeros(x.size), np.sign(lam1 - lam0) or 1.0))
     ys, ts, folds = [y], [t], []
     h, status, message, total_it = settings.step, Status.MAX_STEPS, "", 0
-    while len(ys) < settings.max_steps:
+    reason = check(x, lam0) if check is not None else None
+    if reason:
+        status, message = Status.STOPPED, reason
+    while not reason and len(ys) < settings.max_steps:
         h = min(h, max(settings.max_dlam / max(abs(t[-1]), 1e-12), settings.step_min))
         out = S.correct(y + h * t, t, settings)
         if out is not None:
@@ -177,17 +183,24 @@ def trace(
             bound = hi if lam_new > hi else lo
             frac = (bound - S.split(y)[1]) / (lam_new - S.split(y)[1])
             xb = newton_fixed(problem, S.split(y + frac * (y_new - y))[0], bound, rs, settings.tol)
+            reason = check(xb, bound) if check is not None else None
+            if reason:
+                status, message = Status.STOPPED, reason
+                break
             ys.append(S.join(xb, bound))
             ts.append(t_new)
             status = Status.COMPLETED
             break
-        if check is not None:
-            reason = check(*S.split(y_new))
-            if reason:
-                status, message = Status.STOPPED, reason
-                break
+        reason = check(*S.split(y_new)) if check is not None else None
+        if reason:
+            status, message = Status.STOPPED, reason
+            break
         if np.sign(t_new[-1]) != np.sign(t[-1]) and t[-1] != 0:
             yf, tf = refine_fold(S, y, t, h, settings)
+            reason = check(*S.split(yf)) if check is not None else None
+            if reason:  # the fold lies beyond the limit: the branch ends before it
+                status, message = Status.STOPPED, reason
+                break
             folds.append(Fold(len(ys), *S.split(yf), "max" if t[-1] > 0 else "min"))
             ys.append(yf)
             ts.append(tf)

@@ -34,12 +34,13 @@ class FRC:
     amplitudes: np.ndarray  # max orbit radius [m], (n_points, n_locations)
     eps_names: tuple[str, ...]
     eps: np.ndarray  # max ε over the period per SFD, (n_points, n_sfd)
-    stable: np.ndarray  # bool per point
+    stable: np.ndarray  # bool per point (all False when stability was not evaluated)
     folds: tuple[FoldPoint, ...]
     n_harmonics: int
     status: str
     message: str
     x_scale: float = 1.0  # the scaling continuation used for the HB unknowns [m]
+    stability_evaluated: bool = True  # False: ``stability="none"``, ``stable`` means nothing
 
     def amplitude(self, location: str) -> np.ndarray:
         return self.amplitudes[:, self.locations.index(location)]
@@ -68,8 +69,10 @@ def frc(
     """Trace the FRC over ``speed_range`` [rad/s]; amplitudes at ``locations`` (name → (n, 1|2)).
 
     ``stability``: "all" (Floquet at every point), "segments" (between folds, bisecting on a
-    change; see :func:`rotordesign.stability.label_branch`) or "none" (all flagged unstable-unknown
-    = False). The branch stops, with a clear message, where any SFD's ε exceeds ``eps_limit``.
+    change; see :func:`rotordesign.stability.label_branch`) or "none" (not evaluated:
+    ``stability_evaluated`` is False and ``stable`` all False). The branch stops, with a clear
+    message, where any SFD's ε reaches ``eps_limit`` (every point of it, folds and range ends
+    included, is below the limit).
     """
     from rotordesign import stability as st
 
@@ -137,7 +140,7 @@ def frc(
     )
     return FRC(
         branch.lam, branch.x, names, amps, eps_names, eps, stable, folds,
-        hb.n_harmonics, branch.status.name, branch.message, x_scale,
+        hb.n_harmonics, branch.status.name, branch.message, x_scale, stability != "none",
     )  # fmt: skip
 
 
@@ -183,7 +186,9 @@ def _jump(speeds, amps, stable, i: int) -> tuple[str, float]:
 
 
 def write_csv(result: FRC, path: Path) -> Path:
-    """One row per branch point: speed [rpm, Hz], amplitude per location [m], ε, stable, fold."""
+    """One row per branch point: speed [rpm, Hz], amplitude per location [m], ε, stable, fold.
+
+    ``stable`` is 1 or 0, or empty where stability was not evaluated (``stability="none"``)."""
     fold_at = {f.index: f for f in result.folds}
     path = Path(path)
     with path.open("w", newline="") as fh:
@@ -200,7 +205,8 @@ def write_csv(result: FRC, path: Path) -> Path:
                 [f"{speed * RPM:.6f}", f"{speed / (2 * np.pi):.6f}"]
                 + [f"{a:.9e}" for a in result.amplitudes[i]]
                 + [f"{e:.6f}" for e in result.eps[i]]
-                + [int(result.stable[i]), f"{fold.kind} (sweep {fold.sweep})" if fold else ""]
+                + [int(result.stable[i]) if result.stability_evaluated else ""]
+                + [f"{fold.kind} (sweep {fold.sweep})" if fold else ""]
             )
     return path
 
@@ -243,11 +249,12 @@ def read_csv(path: Path) -> FRC:
     amps = np.array([[float(v) for v in r[2 : 2 + len(locs)]] for r in body]).reshape(-1, len(locs))
     e0 = 2 + len(locs)
     eps = np.array([[float(v) for v in r[e0 : e0 + len(epss)]] for r in body])
-    stable = np.array([r[e0 + len(epss)] == "1" for r in body])
+    flags = [r[e0 + len(epss)] for r in body]
+    stable = np.array([f == "1" for f in flags], dtype=bool)
     folds = []
     for i, r in enumerate(body):
         if r[-1]:
             kind, sweep = r[-1].split(" (sweep ")
             folds.append(FoldPoint(speeds[i], amps[i, 0], kind, sweep.rstrip(")"), i))
     return FRC(speeds, np.zeros((len(body), 0)), locs, amps, epss, eps.reshape(len(body), -1),
-               stable, tuple(folds), 0, "", "")  # fmt: skip
+               stable, tuple(folds), 0, "", "", 1.0, "" not in flags)  # fmt: skip

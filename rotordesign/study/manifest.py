@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import datetime
 import json
+import math
 import os
 import platform
 import subprocess
@@ -38,11 +39,26 @@ def to_json(value: Any) -> Any:
     raise TypeError(f"{type(value).__name__} is not JSON-serialisable")
 
 
+def finite(value: Any) -> Any:
+    """``value`` (plain JSON types) with every NaN / ±∞ replaced by None (JSON ``null``)."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: finite(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [finite(v) for v in value]
+    return value
+
+
 def write_json(path: Path, data: Any) -> None:
-    """Write atomically: a reader (or a killed run) sees the old file or the new, never half."""
+    """Write atomically: a reader (or a killed run) sees the old file or the new, never half.
+
+    Standard JSON only: non-finite numbers (a peak over no points, an empty window) become
+    ``null``; the writer itself refuses NaN / Infinity."""
+    data = finite(json.loads(json.dumps(data, default=to_json)))
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     with open(tmp, "w", encoding="utf-8") as fh:
-        json.dump(data, fh, indent=1, default=to_json, allow_nan=True)
+        json.dump(data, fh, indent=1, allow_nan=False)
         fh.write("\n")
         fh.flush()
         os.fsync(fh.fileno())

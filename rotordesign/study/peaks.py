@@ -10,7 +10,8 @@ that window (e.g. a mode the location hardly sees), so its "shift" means little.
 
 The nonlinear peak is taken over the stable points (what a slow sweep — the paper's Newmark
 runs — can reach); the maximum over the whole branch (which may be an unstable backbone tip in
-a bistable band) is reported beside it.
+a bistable band) is reported beside it. Where stability was not evaluated (``stable`` is None)
+the peak is taken over all points, and ``stable_only`` says so.
 """
 
 from __future__ import annotations
@@ -38,6 +39,7 @@ class PeakChange:
     amplitude_m: float
     branch_max_m: float  # max over all branch points in the window (stable or not)
     at_edge: bool  # the linear or nonlinear maximum sits on a window edge (no local peak)
+    stable_only: bool = True  # False: stability not evaluated, ``rpm``/``amplitude_m`` over all
 
     @property
     def d_hz(self) -> float:
@@ -116,11 +118,18 @@ def linear_reference(
 
 
 def compare(
-    rpm: np.ndarray, amplitudes: dict[str, np.ndarray], stable: np.ndarray, ref: LinearReference
+    rpm: np.ndarray,
+    amplitudes: dict[str, np.ndarray],
+    stable: np.ndarray | None,
+    ref: LinearReference,
 ) -> list[PeakChange]:
-    """Peak changes per location and critical speed (``rpm``/``amplitudes``: the HB branch)."""
+    """Peak changes per location and critical speed (``rpm``/``amplitudes``: the HB branch).
+
+    ``stable``: per point, or None where stability was not evaluated (peaks over all points).
+    """
     lo, hi = float(ref.rpm[0]), float(ref.rpm[-1])
-    stable = np.asarray(stable, dtype=bool)
+    evaluated = stable is not None
+    stable = np.asarray(stable, dtype=bool) if evaluated else np.ones(len(rpm), dtype=bool)
     out = []
     for name, amp in amplitudes.items():
         lin = ref.amplitudes[name]
@@ -128,7 +137,9 @@ def compare(
             lr, la, le = window_max(ref.rpm, lin, a, b)
             nr, na, ne = window_max(rpm, np.where(stable, amp, -np.inf), a, b)
             _, bmax, _ = window_max(rpm, amp, a, b)
-            out.append(PeakChange(name, order, crit, (a, b), lr, la, nr, na, bmax, le or ne))
+            out.append(
+                PeakChange(name, order, crit, (a, b), lr, la, nr, na, bmax, le or ne, evaluated)
+            )
     return out
 
 
@@ -137,13 +148,14 @@ def write_csv(changes: list[PeakChange], path: Path) -> None:
         w = csv.writer(f)
         w.writerow(["location", "order", "critical_rpm", "window_lo_rpm", "window_hi_rpm",
                     "linear_rpm", "linear_amplitude_m", "peak_rpm", "peak_amplitude_m",
-                    "branch_max_m", "d_hz", "d_amplitude_pct", "at_edge"])  # fmt: skip
+                    "branch_max_m", "d_hz", "d_amplitude_pct", "at_edge",
+                    "stable_only"])  # fmt: skip
         for c in changes:
             w.writerow([c.location, c.order, f"{c.critical_rpm:.2f}", f"{c.window_rpm[0]:.1f}",
                         f"{c.window_rpm[1]:.1f}", f"{c.linear_rpm:.2f}",
                         f"{c.linear_amplitude_m:.6e}", f"{c.rpm:.2f}", f"{c.amplitude_m:.6e}",
                         f"{c.branch_max_m:.6e}", f"{c.d_hz:+.3f}", f"{c.d_amplitude_pct:+.3f}",
-                        int(c.at_edge)])  # fmt: skip
+                        int(c.at_edge), int(c.stable_only)])  # fmt: skip
 
 
 def format_table(changes: list[PeakChange]) -> list[str]:
@@ -152,5 +164,6 @@ def format_table(changes: list[PeakChange]) -> list[str]:
         f"{c.location} P{c.order}: linear {c.linear_amplitude_m * 1e6:.3f} µm @ "
         f"{c.linear_rpm:.0f} rpm -> {c.amplitude_m * 1e6:.3f} µm @ {c.rpm:.0f} rpm "
         f"({c.d_amplitude_pct:+.2f} %, {c.d_hz:+.2f} Hz){' [edge]' if c.at_edge else ''}"
+        f"{'' if c.stable_only else ' [all points: stability not evaluated]'}"
         for c in changes
     ]
