@@ -28,10 +28,14 @@ def plot_frc(result, locations: Sequence[str] | None = None, ax=None, title: str
     if ax is None:
         ax = Figure(figsize=(8, 4.8), layout="constrained").subplots()
     rpm, stable = result.speeds * RPM, np.asarray(result.stable, dtype=bool)
+    evaluated = getattr(result, "stability_evaluated", True)
     for j, name in enumerate(locations or result.locations):
         amp = result.amplitude(name) * 1e6
         c = color or f"C{j}"
-        for a, b, st in _runs(stable):
+        if not evaluated:  # neither stable nor unstable: its own style, said in the legend
+            ax.plot(rpm, amp, "-.", color=c, lw=1.4,
+                    label=f"{label_prefix}{name} (stability not evaluated)")  # fmt: skip
+        for a, b, st in _runs(stable) if evaluated else ():
             ax.plot(rpm[a:b], amp[a:b], "-" if st else "--", color=c, lw=1.6 if st else 1.2,
                     label=f"{label_prefix}{name}" if a == 0 else None)  # fmt: skip
         for f in result.folds:
