@@ -68,7 +68,9 @@ def _parser() -> argparse.ArgumentParser:
         metavar="RPM",
         help="rotor speed for the natural frequencies [rpm] (default 0)",
     )
-    modal.add_argument("--modes", type=int, default=12, help="number of modes (default 12)")
+    modal.add_argument(
+        "--modes", type=_positive_int, default=12, help="number of modes (default 12)"
+    )
     modal.add_argument(
         "--range",
         type=float,
@@ -171,8 +173,12 @@ def _modal(args: argparse.Namespace) -> int:
     import math
 
     from rotordesign.analyses.modal import critical_speeds, natural_frequencies
+    from rotordesign.errors import InputError
     from rotordesign.model.assembly import assemble
 
+    lo, hi = args.range
+    if not 0 <= lo < hi:
+        raise InputError("--range", "", f"expected 0 ≤ MIN < MAX [rpm], got {lo:g} {hi:g}")
     _, model = _load_any(args.model)  # a model, or a study's model after its overrides
     rotor = assemble(model)
     modes = natural_frequencies(rotor, args.speed * math.pi / 30.0, n_modes=args.modes)
@@ -190,7 +196,6 @@ def _modal(args: argparse.Namespace) -> int:
     print(f"  {'mode':>4} {'f [Hz]':>10} {'[rpm]':>10}  whirl     zeta")
     for i, m in enumerate(modes, 1):
         print(f"  {i:4d} {m.hz:10.3f} {m.rpm:10.1f}  {m.whirl:<9} {m.damping_ratio:.4f}")
-    lo, hi = args.range
     print(f"forward critical speeds in {lo:g} … {hi:g} rpm")
     for c in crit:
         print(f"  {c.order:4d} {c.hz:10.3f} {c.rpm:10.1f}  {c.whirl}")

@@ -162,3 +162,39 @@ def test_a_bug_keeps_its_traceback(monkeypatch):
     monkeypatch.setattr(modal, "natural_frequencies", lambda *a, **k: None + 1)
     with pytest.raises(TypeError):
         main(["modal", str(GOOD / "small_rotor.yaml")])
+
+
+@pytest.mark.parametrize(
+    ("args", "words"),
+    [
+        (["--modes", "0"], "argument --modes: expected a whole number ≥ 1, got '0'"),
+        (["--modes", "-2"], "argument --modes: expected a whole number ≥ 1, got '-2'"),
+        (["--range", "5000", "100"], "error: --range: expected 0 ≤ MIN < MAX [rpm], got 5000 100"),
+        (["--range", "-5", "100"], "error: --range: expected 0 ≤ MIN < MAX"),
+    ],
+)
+def test_modal_rejects_empty_requests(args, words, capsys):
+    """No mode wanted, or an empty speed range: a usage error (exit 2), not an empty table."""
+    try:
+        code = main(["modal", str(GOOD / "small_rotor.yaml"), *args])
+    except SystemExit as e:  # argparse's own usage errors
+        code = e.code
+    out, err = capsys.readouterr()
+    assert code == 2 and words in err and out == ""
+
+
+def test_bad_option_values_in_a_real_process_have_no_traceback():
+    """Values refused by an analysis' Options (ValueError in __post_init__) and optimise design
+    variables unknown to the model: exit 2, one line naming the field, for check and run."""
+    cases = {
+        "study_hb_speed_range_reversed": "analysis.speed_range_rpm: speed_range_rpm must be",
+        "study_time_unknown_integrator": "analysis.integrator: integrator must be newmark",
+        "study_optimise_unknown_support": "analysis.variables[0].name: supports.support2.k_b: no",
+    }
+    for name, want in cases.items():
+        file = BAD / f"{name}.yaml"
+        for command in (["check"], ["run", "--out", "/nonexistent/never"]):
+            done = cli(*command, str(file))
+            assert done.returncode == 2, done.stderr
+            assert done.stderr == f"error: {file}: {want}" + done.stderr.split(want, 1)[1]
+            assert done.stderr.count("\n") == 1 and "Traceback" not in done.stderr

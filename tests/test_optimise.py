@@ -147,3 +147,43 @@ def test_analysis_writes_results(tmp_path):
     for f in ("ipopt_history.csv", "designs.csv", "designs.md", "verification.csv",
               "frc_before.csv", "frc_after.csv", "optimise_frc.png"):  # fmt: skip
         assert (tmp_path / f).stat().st_size > 0
+
+
+@pytest.fixture(scope="module")
+def peak_case():
+    ds = space()
+    ev = evaluator(ds, (3000.0, 4800.0))
+    p = np.array([6.0e-5, 0.63])
+    return ds, ev, p, {"d2": ev.evaluate(p, False).peaks["d2"][0].amplitude}
+
+
+@pytest.mark.parametrize("failure", ["raises", "does not settle"])
+def test_newmark_that_cannot_check_is_not_a_pass(peak_case, monkeypatch, failure):
+    """Reference: the continuation check alone passes at this design (its peak is the
+    optimiser's); a Newmark check that raised or did not settle must not read as verified."""
+    import importlib
+    from types import SimpleNamespace
+
+    ss = importlib.import_module("rotordesign.integrate.steady_state")  # the module, not the fn
+
+    ds, ev, p, expected = peak_case
+
+    def fake(*_args, **_kw):
+        if failure == "raises":
+            raise RuntimeError("Newmark diverged (test)")
+        return SimpleNamespace(converged=False, amplitudes=np.array([expected["d2"]]))
+
+    monkeypatch.setattr(ss, "steady_state", fake)
+    check = verify(ds, p, ev.settings, expected, newmark=True, progress=lambda _: None)
+    assert check.rows[0]["rel_error"] < 0.01 and check.rows[0]["stable_at_peak"]
+    assert not check.ok and check.state == "unverified"
+    assert check.message.startswith("NOT VERIFIED BY NEWMARK: continuation peaks within 1%")
+    why = (
+        "raised RuntimeError: Newmark diverged (test)" if failure == "raises" else "did not settle"
+    )
+    assert why in check.message and "verified: continuation" not in check.message
+    if failure != "raises":
+        return
+    without = verify(ds, p, ev.settings, expected, newmark=False, progress=lambda _: None)
+    assert without.ok and without.state == "verified"
+    assert without.message == "verified: continuation (Newmark not run) peaks within 1%"

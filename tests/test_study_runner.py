@@ -13,6 +13,7 @@ import signal
 import subprocess
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -227,11 +228,142 @@ def test_dask_local_cluster_equals_serial(tmp_path):
 
 
 def test_a_dying_worker_is_a_failed_case_not_a_crash(tmp_path):
-    """os._exit in a worker breaks the pool: its cases are recorded failed, the run finishes."""
+    """os._exit in a worker breaks the pool: its cases are recorded failed, the run finishes.
+    Which other cases were still pending depends on timing; the report must agree with case.json
+    on disk either way (a case saved before the pool broke is done), so the rerun skips exactly
+    the done ones."""
     study = load_study(write_study(tmp_path, ", crash_above_kb: 6.5e6", n=6))
     report = run_study(study, tmp_path / "r", jobs=2, echo=quiet)
     assert report.count("failed") >= 1 and not report.ok
     assert all("worker process died" in o.reason for o in report.outcomes if o.status == "failed")
+    on_disk = {k: r["status"] for k, r in case_records(tmp_path / "r").items()}
+    for o in report.outcomes:
+        assert on_disk.get(o.case_id, "failed") == o.status, (o, on_disk)
     assert json.loads((tmp_path / "r/kb/manifest.json").read_text())["status"] == "failed"
     rerun = run_study(load_study(study.source), tmp_path / "r", jobs=2, echo=quiet)
     assert rerun.count("skipped") == report.count("done")
+
+
+def test_a_second_run_of_the_same_study_is_refused_while_the_first_runs(tmp_path):
+    """Reference: the pid of the running process. The second run exits before touching the
+    first one's in-progress case (cases/.tmp-*); after the first ends, a run proceeds."""
+    path = write_study(tmp_path, ", delay_s: 0.5", n=3)
+    proc = _start(path, tmp_path / "r", 1)
+    end = time.monotonic() + 30
+    while not list((tmp_path / "r/kb/cases").glob(".tmp-*")):  # the first case is running
+        assert proc.poll() is None and time.monotonic() < end, proc.communicate()
+        time.sleep(0.01)
+    with pytest.raises(
+        InputError, match=rf"kb: is being written by another run \(pid {proc.pid}\)"
+    ):
+        run_study(load_study(path), tmp_path / "r", jobs=1, echo=quiet)
+    second = subprocess.run(
+        [sys.executable, "-m", "rotordesign.cli", "run", str(path), "--out", str(tmp_path / "r")],
+        capture_output=True, text=True, env=dict(os.environ, PYTHONPATH=os.pathsep.join(
+            [str(TESTS), str(TESTS.parent)])), timeout=60,
+    )  # fmt: skip
+    if proc.poll() is None:  # still running (it normally is): refused with exit 2, one line
+        assert second.returncode == 2, second.stderr
+        assert f"is being written by another run (pid {proc.pid})" in second.stderr
+        assert second.stderr.count("\n") == 1
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 0, err
+    records = case_records(tmp_path / "r")
+    assert len(records) == 3 and all(r["status"] == "done" for r in records.values())
+    again = run_study(load_study(path), tmp_path / "r", jobs=1, echo=quiet)  # lock released
+    assert again.count("skipped") == 3
+
+
+def test_the_lock_is_held_only_while_running(tmp_path):
+    """Held by this test (as another process would): refused, and a stale-looking temporary is
+    left alone; released: the run proceeds and removes the temporary."""
+    import fcntl
+
+    path = write_study(tmp_path, n=2)
+    (tmp_path / "r/kb/cases/.tmp-x-1-abc").mkdir(parents=True)
+    with open(tmp_path / "r/kb/.lock", "w") as fh:
+        fh.write("4242\n")
+        fh.flush()
+        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        with pytest.raises(InputError, match=r"another run \(pid 4242\)"):
+            run_study(load_study(path), tmp_path / "r", jobs=1, echo=quiet)
+        assert (tmp_path / "r/kb/cases/.tmp-x-1-abc").is_dir()
+    assert run_study(load_study(path), tmp_path / "r", jobs=1, echo=quiet).count("done") == 2
+    assert not list((tmp_path / "r/kb/cases").glob(".tmp-*"))
+
+
+def test_output_nodes_and_figures_make_a_case_stale(tmp_path):
+    """Changing outputs.nodes recomputes every case; a case drawn without figures is recomputed
+    when figures are wanted, but one with figures serves a run without."""
+    path = write_study(tmp_path, n=2)
+    run_study(load_study(path), tmp_path / "r", jobs=1, echo=quiet, figures=False)
+    with_figures = run_study(load_study(path), tmp_path / "r", jobs=1, echo=quiet)
+    assert with_figures.count("done") == 2
+    without = run_study(load_study(path), tmp_path / "r", jobs=1, echo=quiet, figures=False)
+    assert without.count("skipped") == 2
+    path.write_text(path.read_text() + "outputs: {nodes: [disk]}\n")
+    assert run_study(load_study(path), tmp_path / "r", jobs=1, echo=quiet).count("done") == 2
+    assert run_study(load_study(path), tmp_path / "r", jobs=1, echo=quiet).count("skipped") == 2
+
+
+def test_a_broken_pool_reports_what_the_disk_says(tmp_path):
+    """A case that this run saved before the pool broke is done, not "worker process died";
+    a record left by an earlier run, or none, is a failed case (reference: case.json)."""
+    from rotordesign.study import runner
+
+    study = load_study(write_study(tmp_path, n=2))
+    run_study(study, tmp_path / "r", jobs=1, echo=quiet)
+    saved = case_records(tmp_path / "r")
+    case = study.cases[0]
+    task = runner._Task(study.analysis_type, case.options, case.case_id, case.values, case.model,
+                        (tmp_path / "r/kb/cases").resolve(), True, (), "fp",
+                        saved[case.case_id]["run_id"])  # fmt: skip
+    outcome = runner.outcome_after_crash(task, "worker process died: x")
+    assert (outcome.status, outcome.reason) == ("done", "")
+    assert outcome.time_s == saved[case.case_id]["time_s"]
+    other_run = runner.outcome_after_crash(replace(task, run_id="other"), "worker process died")
+    assert (other_run.status, other_run.reason) == ("failed", "worker process died")
+    missing = runner.outcome_after_crash(replace(task, case_id="nosuch"), "worker process died")
+    assert missing.status == "failed"
+
+
+def test_a_case_that_cannot_be_saved_fails_and_the_study_goes_on(tmp_path, monkeypatch):
+    """An OSError writing case.json fails that case (reason recorded), the others finish and the
+    manifest is written; a failed move keeps the earlier result in place."""
+    from rotordesign.study import runner
+
+    path = write_study(tmp_path, n=3)
+    study = load_study(path)
+    victim = study.cases[1].case_id
+    real_write = runner.write_json
+
+    def full_disk(file, data):
+        if file.parent.name.startswith(f".tmp-{victim}-"):
+            raise OSError(28, "No space left on device")
+        real_write(file, data)
+
+    monkeypatch.setattr(runner, "write_json", full_disk)
+    report = run_study(study, tmp_path / "r", jobs=1, echo=quiet)
+    assert (report.count("done"), report.count("failed")) == (2, 1)
+    (failed,) = [o for o in report.outcomes if o.status == "failed"]
+    assert failed.case_id == victim and "could not save the case: OSError" in failed.reason
+    assert "No space left" in failed.reason
+    manifest = json.loads((tmp_path / "r/kb/manifest.json").read_text())
+    assert manifest["status"] == "failed" and manifest["counts"]["failed"] == 1
+    assert not list((tmp_path / "r/kb/cases").glob(".tmp-*"))
+    monkeypatch.setattr(runner, "write_json", real_write)
+    before = case_records(tmp_path / "r")
+    real_replace = os.replace
+
+    def no_move(src, dst):
+        if Path(src).name.startswith(".tmp-"):
+            raise PermissionError(13, "Permission denied")
+        real_replace(src, dst)
+
+    monkeypatch.setattr(os, "replace", no_move)
+    rerun = run_study(load_study(path), tmp_path / "r", jobs=1, echo=quiet, rerun=True)
+    monkeypatch.setattr(os, "replace", real_replace)
+    assert rerun.count("failed") == 3
+    assert all("PermissionError" in o.reason for o in rerun.outcomes)
+    assert case_records(tmp_path / "r") == before  # every earlier result is where it was
+    assert not list((tmp_path / "r/kb/cases").glob(".old-*"))

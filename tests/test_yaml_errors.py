@@ -51,6 +51,7 @@ BAD_MODELS = {
     "unbalance_unknown_mass": ("unbalance.u1.at", "no mass named 'c6'"),
     "unbalance_at_and_position": ("unbalance.u1", "exactly one of"),
     "unbalance_phase_radians_key": ("unbalance.u1.phase", "did you mean 'phase_deg'?"),
+    "unbalance_zero_me": ("unbalance.u1.me", "must be > 0 (got 0)"),
     "damping_unknown_kind": ("damping.hysteretic", "unknown damping kind"),
     "damping_missing_beta": ("damping.rayleigh.beta", "missing"),
     "sfd_zero_clearance": ("supports.s1.sfd.C", "must be > 0"),
@@ -80,6 +81,23 @@ BAD_STUDIES = {
     "study_bad_name": ("study", "a folder"),
     "study_duplicate_grid_key": ("grid.product.supports.left.k_b", "duplicate key"),
     "study_missing_analysis_type": ("analysis.type", "missing"),
+    # values rejected by an analysis' Options.__post_init__ (a ValueError), placed at the field
+    "study_hb_speed_range_reversed": ("analysis.speed_range_rpm", "must be increasing"),
+    "study_hb_negative_harmonics": ("analysis.n_harmonics", "n_harmonics must be ≥ 1"),
+    "study_time_unknown_integrator": ("analysis.integrator", "must be newmark, idas or cvodes"),
+    "study_campbell_bad_counts": ("analysis", "need n_speeds ≥ 2"),  # names three fields
+    # optimise design variables: checked at load, against the model too
+    "study_optimise_no_variables": ("analysis.variables", "at least one design variable"),
+    "study_optimise_unknown_field": ("analysis.variables[0].name", "field must be position"),
+    "study_optimise_unknown_support": ("analysis.variables[0].name", "no support 'support2'"),
+    "study_optimise_support_without_sfd": ("analysis.variables[0].name", "left has no SFD"),
+    "study_optimise_bounds_reversed": ("analysis.variables[0]", "lower 1e+07 must be below"),
+    "study_optimise_initial_outside": ("analysis.variables[0].initial", "outside [lower, upper]"),
+    "study_optimise_unknown_objective_node": ("analysis.objective_nodes[0]", "'disc'"),
+    "study_optimise_reference_not_a_variable": (
+        "analysis.reference_design.supports.right.k_b",
+        "not a design variable",
+    ),
 }
 
 

@@ -30,6 +30,15 @@ class Variable:
     upper: float
     initial: float | None = None
 
+    def __post_init__(self) -> None:
+        if not self.lower < self.upper:
+            raise ValueError(f"lower {self.lower:g} must be below upper {self.upper:g}")
+        if self.initial is not None and not self.lower <= self.initial <= self.upper:
+            raise ValueError(
+                f"initial: {self.initial:g} is outside [lower, upper] = "
+                f"[{self.lower:g}, {self.upper:g}]"
+            )
+
 
 @dataclass(frozen=True)
 class Options:
@@ -59,6 +68,40 @@ class Options:
             raise ValueError(f"speed_range_rpm must be increasing and positive, got {lo}, {hi}")
         if not 0 < self.eps_max < 1:
             raise ValueError(f"eps_max must be in (0, 1), got {self.eps_max}")
+        names = [v.name for v in self.variables]
+        for i, name in enumerate(names):
+            if name in names[:i]:
+                raise ValueError(f"variables[{i}].name: {name!r} is given twice")
+        for name in self.reference_design or {}:
+            if name not in names:
+                raise ValueError(
+                    f"reference_design.{name}: not a design variable ({', '.join(names)})"
+                )
+
+
+def check(options: Options, model) -> None:
+    """Check ``options`` against the study's model (called when the study is loaded): every
+    design variable names a known field of an existing support (an SFD variable a support with
+    an SFD), every objective node exists. Raises ValueError ``field.path: reason``."""
+    from rotordesign.optimise.design import _kind
+
+    supports = {s.name: s for s in model.supports}
+    for i, v in enumerate(options.variables):
+        try:
+            support, field = _kind(v.name)
+        except ValueError as e:
+            reason = str(e).removeprefix("design variable ")
+            raise ValueError(f"variables[{i}].name: {reason}") from None
+        if support not in supports:
+            have = ", ".join(supports)
+            raise ValueError(f"variables[{i}].name: {v.name}: no support {support!r} ({have})")
+        if field.startswith("sfd") and supports[support].sfd is None:
+            raise ValueError(f"variables[{i}].name: {v.name}: support {support} has no SFD")
+    names = {s.name for s in model.supports} | {m.name for m in model.masses}
+    for i, node in enumerate(options.objective_nodes):
+        if node not in names:
+            have = ", ".join(sorted(names))
+            raise ValueError(f"objective_nodes[{i}]: no support or mass {node!r} ({have})")
 
 
 def starts(problem, p0: np.ndarray, n: int) -> list[np.ndarray]:
@@ -188,6 +231,7 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
             for r in results
         ],  # fmt: skip
         "verified": ver.ok,
+        "verification_state": ver.state,  # verified | failed | unverified (Newmark could not check)
         "verification": ver.message,
         "time_s": time.perf_counter() - start,
     }

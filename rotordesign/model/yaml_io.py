@@ -229,7 +229,7 @@ def _unbalances(value: Any, masses, length: float, f: str) -> list[Unbalance]:
         if "me" not in item:
             raise InputError(f, join(p, "me"), "missing (required field)")
         me = convert(item["me"], float, f, join(p, "me"))
-        _nonnegative(me, f, join(p, "me"))
+        _positive(me, f, join(p, "me"))  # an unbalance of nothing is a mistake, not a default
         phase = convert(item.get("phase_deg", 0.0), float, f, join(p, "phase_deg"))
         result.append(Unbalance(str(key), position, me, math.radians(phase)))
     return result

@@ -7,7 +7,11 @@
    from the HB orbit: an independent time-domain check of the HB amplitude itself.
 
 The verified peak must match the optimiser's within ``tolerance`` (1 %); otherwise ``ok`` is False
-and ``message`` says so in capitals, which the analysis copies into its summary.
+and ``message`` says so in capitals, which the analysis copies into its summary. A Newmark check
+that was asked for but could not be made at a stable peak (the integration raised, or did not
+settle) is not a pass either: ``ok`` is False, ``state`` is ``"unverified"`` and the message says
+why. At a peak on an unstable branch Newmark is not compared (it cannot stay there); the message
+says that too.
 """
 
 from __future__ import annotations
@@ -32,6 +36,9 @@ class Verification:
     rows: list[dict]  # per location: optimiser, continuation, newmark amplitudes and errors
     frc: FRC = field(repr=False)
     labelled: bool = True  # False: Floquet labelling failed, ``frc.stable`` is meaningless
+    # "verified" (ok), "failed" (a peak disagrees), or "unverified": continuation agrees but
+    # Newmark, asked for, could not check a stable peak (it raised or did not settle)
+    state: str = "verified"
 
 
 def verify(
@@ -58,6 +65,7 @@ def verify(
         res = frc(system, settings.speed_range, locs, hb=hb, settings=fine, stability="none",
                   eps_limit=settings.eps_stop)  # fmt: skip
     rows, ok = [], res.status == "COMPLETED"
+    unverified, skipped = [], []  # Newmark could not check a peak / was not applicable
     for name, a_opt in expected.items():
         i = int(np.argmax(res.amplitude(name)))
         if 0 < i < res.speeds.size - 1:
@@ -70,12 +78,34 @@ def verify(
         ok &= row["rel_error"] <= tolerance
         if newmark:
             row.update(_newmark(hb, res, i, name, pl[name], progress))
-            if row.get("newmark_rel_error") is not None and (row["stable_at_peak"] or note):
+            if not (row["stable_at_peak"] or note):  # Newmark cannot stay on an unstable orbit
+                skipped.append(f"{name} (peak on an unstable branch)")
+            elif row.get("newmark_note"):
+                unverified.append(f"{name}: {row['newmark_note']}")
+            elif not row.get("newmark_converged"):
+                unverified.append(
+                    f"{name}: did not settle to a steady state at {row['newmark_rpm']:.1f} rpm"
+                    " (the amplitude is not a steady-state value)"
+                )
+            else:
                 ok &= row["newmark_rel_error"] <= tolerance
         rows.append(row)
-    if ok:
-        message = f"verified: continuation (and Newmark) peaks within {tolerance:.0%}"
+    newmark_said = (f"; Newmark not compared at {', '.join(skipped)}" if skipped else "") + (
+        f"; Newmark did not verify {'; '.join(unverified)}" if unverified else ""
+    )
+    if ok and not unverified:
+        state = "verified"
+        checked = "continuation and Newmark" if newmark else "continuation (Newmark not run)"
+        message = f"verified: {checked} peaks within {tolerance:.0%}{newmark_said}"
+    elif ok:
+        state = "unverified"  # continuation agrees, the independent time-domain check is missing
+        message = (
+            f"NOT VERIFIED BY NEWMARK: continuation peaks within {tolerance:.0%}, but Newmark did"
+            f" not verify {'; '.join(unverified)}"
+            + (f"; not compared at {', '.join(skipped)}" if skipped else "")
+        )
     else:
+        state = "failed"
         message = (
             "VERIFICATION FAILED: "
             + "; ".join(
@@ -85,15 +115,17 @@ def verify(
                 for r in rows
             )
             + (f" [FRC status {res.status}: {res.message}]" if res.status != "COMPLETED" else "")
+            + newmark_said
         )
-    return Verification(ok, message + note, rows, res, labelled=not note)
+    return Verification(state == "verified", message + note, rows, res, not note, state)
 
 
 def _newmark(hb: HarmonicBalance, res: FRC, i: int, name, placement, progress) -> dict:
     try:
         from rotordesign.integrate.steady_state import SteadyStateOptions, steady_state
-    except ImportError:
-        return {"newmark_m": None, "newmark_rel_error": None}
+    except ImportError as err:
+        note = f"Newmark not available ({err})"
+        return {"newmark_m": None, "newmark_rel_error": None, "newmark_note": note}
     w, x = float(res.speeds[i]), res.states[i]
     n = hb.system.n_dof
     Q = hb.response(x, w, np.eye(n))  # (H+1, n) phasors of the full state
@@ -103,8 +135,9 @@ def _newmark(hb: HarmonicBalance, res: FRC, i: int, name, placement, progress) -
     try:
         ss = steady_state(hb.system, w, placement, options=opts, q0=q0, v0=v0)
     except Exception as err:  # noqa: BLE001 — reported, not hidden
-        progress(f"verify: Newmark at {w * RPM:.1f} rpm failed: {err}")
-        return {"newmark_m": None, "newmark_rel_error": None, "newmark_note": str(err)}
+        note = f"Newmark at {w * RPM:.1f} rpm raised {type(err).__name__}: {err}"
+        progress(f"verify: {note}")
+        return {"newmark_m": None, "newmark_rel_error": None, "newmark_note": note}
     a_hb = float(res.amplitude(name)[i])
     a_nm = float(ss.amplitudes[0])
     return {

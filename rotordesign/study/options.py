@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 import types
 import typing
 from typing import Any
@@ -45,7 +46,28 @@ def from_mapping(
             kwargs[name] = convert(data[name], hints[name], file, join(path, name))
         elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
             raise InputError(file, join(path, name), "missing (required field)")
-    return cls(**kwargs)
+    try:
+        return cls(**kwargs)  # its __post_init__ checks values: ValueError or TypeError
+    except (ValueError, TypeError) as e:
+        raise value_error(cls, e, file, path) from None
+
+
+def value_error(cls: type, error: Exception, file: str, path: str) -> InputError:
+    """An :class:`InputError` for a value check of dataclass ``cls`` that failed with ``error``.
+
+    The field path is read from the message: a leading ``field[.sub|[i]]...: `` prefix is taken
+    as the path (``variables[1].name: unknown support 's9'``); otherwise a message naming exactly
+    one field (``n_harmonics must be ≥ 1``) is placed at it; otherwise at ``path`` itself.
+    """
+    message = str(error)
+    names = [f.name for f in dataclasses.fields(cls)] if dataclasses.is_dataclass(cls) else []
+    prefix = re.match(r"([A-Za-z_]\w*)((?:\[\d+\]|\.\w+)*): (.+)", message, re.DOTALL)
+    if prefix and prefix.group(1) in names:
+        return InputError(file, join(path, prefix.group(1)) + prefix.group(2), prefix.group(3))
+    named = {n for n in names if re.search(rf"(?<![\w.]){re.escape(n)}(?!\w)", message)}
+    if len(named) == 1:
+        return InputError(file, join(path, named.pop()), message)
+    return InputError(file, path, message)
 
 
 def convert(value: Any, tp: Any, file: str, path: str) -> Any:

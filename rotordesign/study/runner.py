@@ -9,6 +9,8 @@ either holds a complete result or does not exist; a rerun skips cases whose ``ca
 
 from __future__ import annotations
 
+import errno
+import fcntl
 import hashlib
 import json
 import os
@@ -66,14 +68,19 @@ class _Task:
     figures: bool
     nodes: tuple[str, ...]
     fingerprint: str
+    run_id: str = ""  # of the run_study call, written to case.json: whose result a record is
 
 
 def fingerprint(study: Study, case: Case) -> str:
-    """Hash of what determines a case's result: analysis, options, the case's model."""
+    """Hash of what determines a case's files: analysis, options, the case's model and the output
+    nodes. Figures are recorded in case.json instead (a case with figures serves a run without).
+    Not the code version: rerun with ``rerun=True`` after changing the code (results kept in a
+    repository would otherwise all go stale on every commit)."""
     data = {
         "analysis": study.analysis_type,
         "options": options_dict(case.options),
         "model": asdict(replace(case.model, source="")),
+        "nodes": list(study.outputs.nodes),
     }
     return hashlib.sha256(json.dumps(data, sort_keys=True, default=repr).encode()).hexdigest()
 
@@ -93,20 +100,32 @@ def run_study(
     ``scheduler``: address of a Dask distributed scheduler (needs ``dask[distributed]`` and a
     file system shared with the workers). ``figures=False`` overrides the study's outputs.
     ``rerun=True`` recomputes finished cases too; each old result stays until its new one has
-    been written, so an interrupted rerun still loses nothing.
+    been written, so an interrupted rerun still loses nothing. A second run of the same study
+    into the same ``out_root`` while this one runs is refused (:class:`InputError`).
     """
-    start = time.perf_counter()
-    started = time.strftime("%Y-%m-%dT%H:%M:%S%z")
     out_dir = Path(out_root) / study.name
     cases_dir = (out_dir / "cases").resolve()  # absolute: workers may run elsewhere (Dask)
     cases_dir.mkdir(parents=True, exist_ok=True)
+    lock = _lock(out_dir)  # held until we return: temporaries found now are stale, not another's
+    try:
+        return _run_locked(study, out_dir, cases_dir, jobs, figures, scheduler, echo, rerun)
+    finally:
+        os.close(lock)  # releases the lock; the file stays (removing it would race a new run)
+
+
+def _run_locked(study, out_dir, cases_dir, jobs, figures, scheduler, echo, rerun) -> StudyReport:
+    start = time.perf_counter()
+    started = time.strftime("%Y-%m-%dT%H:%M:%S%z")
+    run_id = uuid.uuid4().hex
     _remove_temporaries(cases_dir)
+    figures = figures and study.outputs.figures
     done: dict[str, CaseOutcome] = {}
     tasks: list[_Task] = []
     for case in study.cases:
         fp = fingerprint(study, case)
-        record = read_case(cases_dir / case.case_id)
-        finished = record and record.get("status") == "done" and record.get("fingerprint") == fp
+        record = read_case(cases_dir / case.case_id) or {}
+        finished = record.get("status") == "done" and record.get("fingerprint") == fp
+        finished &= record.get("figures", True) or not figures  # figures wanted but not drawn
         if finished and not rerun:
             done[case.case_id] = CaseOutcome(case.case_id, case.values, "skipped", "", 0.0)
             echo(f"{study.name} {case.case_id}: skipped (finished earlier)")
@@ -119,9 +138,10 @@ def run_study(
                 case.values,
                 case.model,
                 cases_dir,
-                figures and study.outputs.figures,
+                figures,
                 study.outputs.nodes,
                 fp,
+                run_id,
             )
         )
     interrupted, executor, results = False, "serial", iter(())
@@ -186,17 +206,33 @@ def run_case(task: _Task) -> CaseOutcome:
         "time_s": elapsed,
         "finished": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
         "fingerprint": task.fingerprint,
+        "run_id": task.run_id,
+        "figures": task.figures,
         "traceback": tb,
     }
+    try:
+        _commit(task, tmp, record)
+    except OSError as e:  # disk full, permissions, ...: this case failed, the study goes on
+        shutil.rmtree(tmp, ignore_errors=True)
+        status, reason = "failed", f"could not save the case: {type(e).__name__}: {e}"
+    return CaseOutcome(task.case_id, task.values, status, reason, elapsed)
+
+
+def _commit(task: _Task, tmp: Path, record: dict[str, Any]) -> None:
+    """Write case.json into ``tmp`` and move ``tmp`` to ``cases/<case_id>`` in one step."""
     write_json(tmp / "case.json", record)
     final = task.cases_dir / task.case_id
     old = task.cases_dir / f".old-{task.case_id}"
     if final.exists():  # an earlier result (failed, stale, or --rerun): set aside, not deleted,
         os.replace(final, old)  # until the new one is in place (restored if killed in between)
-    os.replace(tmp, final)
+    try:
+        os.replace(tmp, final)
+    except OSError:
+        if old.exists() and not final.exists():
+            os.replace(old, final)  # the earlier result stays where it was
+        raise
     _fsync_dir(task.cases_dir)
     shutil.rmtree(old, ignore_errors=True)
-    return CaseOutcome(task.case_id, task.values, status, reason, elapsed)
 
 
 def read_case(case_dir: Path) -> dict[str, Any] | None:
@@ -235,14 +271,42 @@ def _processes(tasks: list[_Task], n: int) -> Iterator[CaseOutcome]:
             try:
                 yield future.result()
             except BrokenProcessPool as e:  # a worker died (segfault, out of memory): record it
-                t = futures[future]
-                yield CaseOutcome(t.case_id, t.values, "failed", f"worker process died: {e}")
+                yield outcome_after_crash(futures[future], f"worker process died: {e}")
     except BaseException:
         for process in list((pool._processes or {}).values()):  # no public way to stop them
             process.terminate()
         raise
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
+
+
+def outcome_after_crash(task: _Task, reason: str) -> CaseOutcome:
+    """The outcome of a case whose future broke with the pool: what this run saved on disk if
+    it got that far (the pool breaks every pending future, finished ones too), else failed."""
+    record = read_case(task.cases_dir / task.case_id)
+    if record and record.get("run_id") == task.run_id and task.run_id:
+        status, saved = record.get("status", "failed"), record.get("reason", "")
+        return CaseOutcome(task.case_id, task.values, status, saved, record.get("time_s", 0.0))
+    return CaseOutcome(task.case_id, task.values, "failed", reason)
+
+
+def _lock(out_dir: Path) -> int:
+    """An exclusive lock on ``out_dir/.lock`` (a file descriptor), or InputError naming the
+    process that holds it."""
+    from rotordesign.errors import InputError
+
+    fd = os.open(out_dir / ".lock", os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError as e:
+        pid = os.pread(fd, 32, 0).decode(errors="replace").strip() or "unknown"
+        os.close(fd)
+        if e.errno not in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+            raise
+        raise InputError(str(out_dir), "", f"is being written by another run (pid {pid})") from None
+    os.ftruncate(fd, 0)
+    os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+    return fd
 
 
 def _dask(tasks: list[_Task], scheduler: str) -> Iterator[CaseOutcome]:

@@ -22,7 +22,7 @@ from typing import Any
 from rotordesign.errors import InputError, join, unknown_key
 from rotordesign.model.config import RotorModel
 from rotordesign.model.yaml_io import apply_overrides, model_from_mapping, read_yaml, split_path
-from rotordesign.study.options import convert, from_mapping
+from rotordesign.study.options import convert, from_mapping, value_error
 
 _TOP = ("study", "description", "model", "overrides", "grid", "analysis", "outputs")
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
@@ -127,6 +127,7 @@ def load_study(path: str | Path) -> Study:
         on_options = {k[len(ANALYSIS_PREFIX) :]: v for k, v in values.items() if k not in on_model}
         case_model = _build(model_data, model_path, f, on_model, case_id, overrides, zipped)
         case_options = _case_options(module, fields, on_options, f, case_id)
+        _check_against_model(module, case_options, case_model, f, case_id if values else "")
         cases.append(Case(case_id, values, case_model, case_options))
     return Study(
         name=name,
@@ -233,6 +234,19 @@ def _case_options(module: ModuleType, fields: dict, values: dict, file: str, cas
         return from_mapping(module.Options, data, file, "analysis")
     except InputError as e:
         raise InputError(e.file, e.path, f"{e.reason} (grid case {case_id})") from None
+
+
+def _check_against_model(module: ModuleType, options: Any, model: RotorModel, file, case_id):
+    """An analysis may define ``check(options, model)``: checks needing the model (names of
+    supports, ...), raising ValueError like ``Options.__post_init__`` does."""
+    if not hasattr(module, "check"):
+        return
+    try:
+        module.check(options, model)
+    except ValueError as e:
+        err = value_error(module.Options, e, file, "analysis")
+        tail = f" (grid case {case_id})" if case_id else ""
+        raise InputError(err.file, err.path, err.reason + tail) from None
 
 
 def _mapping(value: Any, file: str, path: str) -> dict[str, Any]:
