@@ -11,6 +11,7 @@ import pytest
 import scipy.sparse as sp
 
 from rotordesign.forces import cubic_support_law, sfd_law
+from rotordesign.hb.residual import HarmonicBalance, orbit_amplitude
 from rotordesign.integrate import (
     CasadiIntegrator,
     CasadiOptions,
@@ -19,11 +20,14 @@ from rotordesign.integrate import (
     NewmarkOptions,
     SteadyStateOptions,
     linearised_start,
+    orbit_amplitudes,
     steady_state,
 )
 from rotordesign.model.assembly import assemble, rotor_system
 from rotordesign.model.config import (
+    SFD,
     Damping,
+    MeshControl,
     PointMass,
     RotorModel,
     ShaftSection,
@@ -228,3 +232,66 @@ def test_heavy_unbalance_orbit_saturates_below_clearance():
     _, y = nm.march(state, 2 * np.pi / speed / 128, 128 * 20, np.eye(4)[:, 2:])
     eps = np.hypot(y[:, 0], y[:, 1]) / SFD_C
     assert np.all(np.isfinite(eps)) and 0.98 < eps.max() < 1.0
+
+
+def sfd_end_rotor(C: float) -> RotorModel:
+    """1 m shaft, 5 kg disk at mid-span (me = 1e-3 kg m), two 1e6 N/m supports, an SFD of
+    clearance C at the free end x = 1 m; coarse mesh (20 DOFs) to keep the tests fast."""
+    return RotorModel(
+        name="sfd_end",
+        sections=(ShaftSection(1.0, 0.025),),
+        supports=(
+            Support("s1", 0.0, 1e6),
+            Support("s2", 1.0, 1e6, sfd=SFD(0.02976, 0.025, 0.005, C)),
+        ),
+        masses=(PointMass("d1", 0.5, 5.0, J_d=0.05, J_p=0.1),),
+        unbalances=(Unbalance("u", 0.5, 1e-3),),
+        damping=Damping("rayleigh", beta=2e-4),
+        mesh=MeshControl(0.25),
+    )
+
+
+@pytest.mark.parametrize("C", [1e-5, 1e-7])
+def test_poor_force_guess_is_not_reported_as_contact(C):
+    """Reference: harmonic balance (5 harmonics) of the same rotor at 2900 rpm, ε = 0.43 for
+    C = 1e-5 m and 7e-5 for C = 1e-7 m (fine-step Newmark agrees). At the default 128 steps/rev
+    from the linearised start, the second step's extrapolated force guess leaves ε < 1: the
+    integrator used to report an unconverged trial iterate as contact (ModelValidityError,
+    ε = 1.2) or, for the stiff C = 1e-7 damper, stall at the round-off floor of the residual.
+    Now it must reach the HB amplitude within 0.5 %."""
+    model = sfd_end_rotor(C)
+    rotor = assemble(model)
+    system = rotor_system(model, rotor)
+    speed, B = 2900 * np.pi / 30, rotor.placement(1.0)
+    hb = HarmonicBalance(system, 5)
+    ref = orbit_amplitude(hb.response(hb.solve(speed), speed, B))
+    q0, v0 = linearised_start(system, speed)
+    ss = steady_state(system, speed, B, Newmark(), SteadyStateOptions(max_revolutions=30), q0, v0)
+    assert ss.amplitudes[0] == pytest.approx(ref, rel=5e-3)
+    assert np.all(np.abs(ss.amplitude_history[-5:, 0] / ss.amplitudes[0] - 1) < 1e-4)  # settled
+
+
+def test_start_beyond_clearance_raises_model_validity_error_in_steady_state():
+    """Model validity (SPEC §2): a genuinely invalid state (the start at ε = 1.05) still raises
+    ModelValidityError naming the SFD, time, speed and ε — from the steady-state driver too."""
+    model = sfd_end_rotor(1e-5)
+    rotor = assemble(model)
+    system = rotor_system(model, rotor)
+    q0 = 1.05e-5 * rotor.placement(1.0)[:, 0]
+    with pytest.raises(ModelValidityError) as info:
+        steady_state(system, 2900 * np.pi / 30, rotor.placement(1.0), q0=q0)
+    assert info.value.element == "s2.sfd" and info.value.value == pytest.approx(1.05)
+    assert "2900.0 rpm" in info.value.where and "t = 0 s" in info.value.where
+
+
+def test_orbit_amplitude_counts_the_nyquist_bin_once():
+    """Reference: the band-limited orbit (a cos 4θ, sin θ) itself, 8 samples per period (4 is the
+    Nyquist harmonic), its max radius on a fine grid; the interpolant must also pass through the
+    samples (zero-padding used to double the Nyquist bin)."""
+    n, a = 8, 0.7
+    th = 2 * np.pi * np.arange(n) / n
+    y = np.stack([a * np.cos(4 * th), np.sin(th)], axis=1)
+    fine = np.linspace(0, 2 * np.pi, 100000, endpoint=False)
+    ref = np.hypot(a * np.cos(4 * fine), np.sin(fine)).max()
+    assert orbit_amplitudes(y)[0] == pytest.approx(ref, rel=1e-9)
+    assert orbit_amplitudes(y, oversample=1)[0] == pytest.approx(np.hypot(y[:, 0], y[:, 1]).max())

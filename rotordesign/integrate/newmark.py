@@ -20,18 +20,26 @@ A is factorised once per (speed, Δt) — banded LAPACK LU for an FE shaft, othe
 form of the consistent tangent ``K_t + a0 M + a1 C_t`` (∂F/∂q̇ included), so each Newton iteration
 is exactly a full-system Newton iteration at the cost of a k×k solve; one sparse
 back-substitution per step, no dense inverse. ``h`` is the full-system residual projected on the
-nonlinear DOFs (the rest is solved exactly), so the residual tolerance is in newtons.
+nonlinear DOFs (the rest is solved exactly), so the residual tolerance is in newtons; the Python
+path also accepts a Newton correction J⁻¹h below it (a very stiff damper, J ≫ 1, lifts the
+round-off in h above any tolerance).
 
 Call overhead (NOTES.md) is handled by two fused CasADi kernels per system, called through
 ``Function.buffer`` on numpy arrays bound once (:func:`step_kernels`): ``pre`` forms p, SuperLU
 back-substitutes, ``post`` adds the harmonic load, runs two Newton updates from the linearly
 extrapolated force and returns the new state with its residual and ε. Only when that residual
-misses the tolerance (or ε ≥ 1 on the way) does the step rerun in Python with damped Newton
-iterations to ``max_iter``. ``newton="modified"`` keeps each step's first tangent (the paper's
-modified NR) and always takes the Python path. ``jit=True`` compiles the kernels to C.
+misses the tolerance (or ε ≥ 1 on the way) does the step rerun in Python: damped Newton (the
+update halved until the iterate keeps ε < 1 and the residual decreases) from the extrapolated
+force, then from the last two converged forces, the force that holds the local displacement
+where it was, and zero; if none converges the step is retried as 2, 4, 8, 16 sub-steps.
+``newton="modified"`` keeps each step's first tangent (the paper's modified NR) and always takes
+the Python path. ``jit=True`` compiles the kernels to C.
 
-Failures are explicit: :class:`NewmarkDivergence` (time, speed, residual) when Newton does not
-converge, :class:`~rotordesign.system.ModelValidityError` when a converged state has ε ≥ 1.
+Failures are explicit: :class:`~rotordesign.system.ModelValidityError` when a state given to
+``init`` has ε ≥ 1; every accepted iterate keeps ε < 1 (the π-film force grows without bound as
+ε → 1, so a converged step never reaches it), and a step whose Newton iteration fails, however it
+fails (trial iterates at ε ≥ 1 included), raises :class:`NewmarkDivergence` (time, speed,
+residual, why) — a trial iterate is never reported as the physics.
 """
 
 from __future__ import annotations
@@ -47,13 +55,16 @@ from scipy.linalg import lapack
 from rotordesign.system import SecondOrderSystem
 
 BETA, DELTA = 0.25, 0.5
+MAX_SUBDIVISIONS = 4  # a step that fails is retried as 2, 4, 8, 16 sub-steps
 
 
 class NewmarkDivergence(RuntimeError):
-    """A Newmark step's Newton iteration failed to reach the residual tolerance."""
+    """A Newmark step's Newton iteration failed to reach the residual tolerance (also with
+    sub-steps); ``why`` says how."""
 
     def __init__(self, t: float, speed: float, residual: float, iterations: int, why: str):
         self.t, self.speed, self.residual, self.iterations = t, speed, residual, iterations
+        self.why = why
         super().__init__(
             f"Newmark step to t = {t:.6g} s at {speed * 30 / np.pi:.1f} rpm did not converge: "
             f"{why} (residual {residual:.3g} N after {iterations} iterations); reduce Δt "
@@ -64,7 +75,7 @@ class NewmarkDivergence(RuntimeError):
 @dataclass(frozen=True)
 class NewmarkOptions:
     newton: str = "full"  # "full" (consistent tangent each iteration) | "modified"
-    rtol: float = 1e-10  # ‖h‖∞ ≤ rtol·(‖g‖∞ + load scale) + atol   [N]
+    rtol: float = 1e-10  # ‖h‖∞ (or ‖J⁻¹h‖∞) ≤ rtol·(‖g‖∞ + load scale) + atol   [N]
     atol: float = 1e-12  # [N]
     max_iter: int = 25
     # compile the step kernels to C once per system (falls back to the interpreter without a C
@@ -416,6 +427,17 @@ class Newmark:
         return fu.state(t, prob), y
 
     def _advance(self, prob, fac, t, q, v, a, g, g_prev):
+        """One step of ``fac.dt`` in Python (sub-divided if Newton fails), else
+        :class:`NewmarkDivergence` for the step ending at t + Δt."""
+        try:
+            return self._substep(prob, fac, t, q, v, a, g, g_prev, 0)
+        except _NewtonFailure as fail:
+            why = (f"{fail.why}, also in {2**MAX_SUBDIVISIONS} sub-steps (the first failing one "
+                   f"ends at t = {fail.t:.6g} s)")  # fmt: skip
+            t1 = t + fac.dt
+            raise NewmarkDivergence(t1, prob.speed, fail.residual, fail.iterations, why) from None
+
+    def _substep(self, prob, fac, t, q, v, a, g, g_prev, level):
         a0, a1, a2, a3, a4, a5 = fac.coefficients
         qt = a0 * q + a2 * v + a3 * a
         vt = a1 * q + a4 * v + a5 * a
@@ -427,56 +449,129 @@ class Newmark:
             q_lin += fac.xstatic
         iters = 0
         if prob.k:
-            g1, iters = self._newton(prob, fac, q_lin, vt, a1, 2.0 * g - g_prev, t1)
+            try:
+                g1, iters = self._newton(prob, fac, q_lin, vt, a1, g, g_prev, q)
+            except _NewtonFailure as fail:
+                if level == MAX_SUBDIVISIONS:
+                    fail.t = t1
+                    raise
+                return self._subdivide(prob, fac, t, q, v, a, g, g_prev, level)
             q1 = q_lin + fac.Z @ g1
         else:
             g1, q1 = g, q_lin
         return t1, q1, a1 * q1 - vt, a0 * q1 - qt, g1, g, iters
 
-    def _newton(self, prob, fac, q_lin, vt, a1, g, t1):
-        opt = self.options
+    def _subdivide(self, prob, fac, t, q, v, a, g, g_prev, level):
+        """The step as two steps of Δt/2 (factor cached per Δt). The first extrapolates the
+        force over Δt/2 (g_prev at t − Δt/2 by interpolation); the result keeps g(t) as the
+        previous force, so the next full step extrapolates over Δt as usual."""
+        half = prob.factor(fac.dt / 2)
+        x = (t, q, v, a, g, 0.5 * (g + g_prev))
+        iters = 0
+        for _ in range(2):
+            x = self._substep(prob, half, *x[:6], level + 1)
+            iters += x[6]
+        return t + fac.dt, x[1], x[2], x[3], x[4], g, iters
+
+    def _newton(self, prob, fac, q_lin, vt, a1, g, g_prev, q):
+        """Damped Newton on h(g) = 0 from the first start inside the model range that converges
+        (see :func:`_starts`); every accepted iterate keeps ε < 1. Raises
+        :class:`_NewtonFailure` if no start works."""
         if prob.eval is None:
             prob._build_kernel()
-        np.copyto(prob.ul_in, prob.BT @ q_lin)
+        ul = prob.BT @ q_lin
+        np.copyto(prob.ul_in, ul)
         np.copyto(prob.w_in, prob.BT @ vt)
         np.copyto(prob.S_in, fac.S)
         prob.a1_in[0] = a1
-        res, ok = self._evaluate(prob, g)
-        if not ok:  # the previous force is a poor start (e.g. just after a speed change)
-            g[:] = 0.0
-            res, ok = self._evaluate(prob, g)
+        tried, total, failure = [], 0, (np.nan, "no start inside the model range (ε < 1)")
+        for i, g0 in enumerate(_starts(prob, fac, ul, q, g, g_prev)):
+            if tried and any(np.array_equal(g0, other) for other in tried):
+                continue
+            tried.append(g0)
+            res, ok = self._evaluate(prob, g0)
             if not ok:
-                self._raise_invalid(prob, fac, q_lin, g, t1, res, 0)
-        J0 = None
-        for it in range(opt.max_iter):
-            if res <= opt.rtol * (np.abs(g).max() + prob.load_scale) + opt.atol:
-                return g, it
-            if opt.newton == "full":
-                dg = prob.dg_out.copy()
-            else:  # modified Newton: the tangent of the step's first iterate throughout
+                continue
+            # the paper's modified Newton from the usual start; full damped Newton as fallback
+            modified = self.options.newton == "modified" and i == 0
+            g1, its, res, why = self._damped_newton(prob, g0, res, modified)
+            total += its
+            if why is None:
+                return g1, total
+            failure = (res, why)
+        raise _NewtonFailure(failure[0], total, failure[1])
+
+    def _damped_newton(self, prob, g, res, modified):
+        """Newton from a valid g: (g, iterations, ‖h‖∞, None), or why it failed instead of None.
+
+        Full Newton halves the update until the iterate stays in the model range and ‖h‖₂²
+        decreases sufficiently (Armijo); modified Newton only needs the range."""
+        opt = self.options
+        J0, worst = None, 0.0
+        merit = 0.0 if modified else float(prob.h_out @ prob.h_out)
+        for it in range(opt.max_iter + 1):
+            tol = opt.rtol * (np.abs(g).max() + prob.load_scale) + opt.atol
+            # ‖h‖∞, or after an iteration the full Newton correction J⁻¹h (the error estimate
+            # of g, also in newtons): a stiff damper (J ≫ 1) lifts round-off in h above any tol
+            if res <= tol or (it and np.abs(prob.dg_out).max() <= tol):
+                return g, it, res, None
+            if it == opt.max_iter:
+                break
+            if modified:  # the tangent of the first iterate throughout
                 J0 = prob.J_out.copy() if J0 is None else J0
                 dg = np.linalg.solve(J0, prob.h_out)
-            for _ in range(12):  # halve the update while it leaves the model (ε ≥ 1, NaN)
-                g_try = g - dg
-                res, ok = self._evaluate(prob, g_try)
-                if ok:
-                    break
-                dg *= 0.5
             else:
-                self._raise_invalid(prob, fac, q_lin, g_try, t1, res, it)
-            g = g_try
-        if res <= opt.rtol * (np.abs(g).max() + prob.load_scale) + opt.atol:
-            return g, opt.max_iter
-        raise NewmarkDivergence(t1, prob.speed, res, opt.max_iter, "Newton iteration limit")
+                dg = prob.dg_out.copy()
+            lam = 1.0
+            for _ in range(20):
+                g_try = g - dg
+                res_try, ok = self._evaluate(prob, g_try)
+                if ok and modified:
+                    break
+                if ok:
+                    merit_try = float(prob.h_out @ prob.h_out)
+                    if merit_try <= (1.0 - 1e-4 * lam) * merit:
+                        break
+                worst = max(worst, float(prob.m_out[0]))
+                dg *= 0.5
+                lam *= 0.5
+            else:
+                self._evaluate(prob, g)  # leave the kernel outputs at the last accepted iterate
+                why = "line search found no smaller residual inside the model range"
+                if worst >= 1.0:
+                    why += f" (trial iterates reached ε/limit = {worst:.3g})"
+                return g, it, res, why
+            g, res = g_try, res_try
+            merit = 0.0 if modified else merit_try
+        return g, opt.max_iter, res, "Newton iteration limit"
 
     @staticmethod
     def _evaluate(prob, g) -> tuple[float, bool]:
+        """(‖h‖∞, inside the model range and finite) at g; kernel outputs left at g."""
         np.copyto(prob.g_in, g)
         prob.eval()
         res = float(np.abs(prob.h_out).max())
         return res, bool(np.isfinite(res) and prob.m_out[0] < 1.0)
 
-    def _raise_invalid(self, prob, fac, q_lin, g, t1, res, it):
-        """An iterate left the model (ε ≥ 1 or non-finite force): name it, never return NaN."""
-        prob.system.check_validity(q_lin + fac.Z @ g, prob.where(t1))
-        raise NewmarkDivergence(t1, prob.speed, res, it, "non-finite nonlinear force")
+
+def _starts(prob, fac, ul, q, g, g_prev):
+    """Newton starts, best first: the extrapolated force 2g − g_prev, the last two converged
+    forces, the force that holds the local displacement where it was (u_lin + S g = Bᵀq, inside
+    the model range whenever the last state was), zero (e.g. after a speed change)."""
+    yield 2.0 * g - g_prev
+    yield g
+    yield g_prev
+    try:
+        yield np.linalg.solve(fac.S, prob.BT @ q - ul)
+    except np.linalg.LinAlgError:
+        pass
+    yield np.zeros_like(g)
+
+
+class _NewtonFailure(Exception):
+    """Internal: a step's Newton iteration failed from every start (trial iterates only)."""
+
+    def __init__(self, residual: float, iterations: int, why: str):
+        self.residual, self.iterations, self.why = residual, iterations, why
+        self.t = np.nan  # end of the (sub-)step that failed
+        super().__init__(why)

@@ -74,10 +74,14 @@ def orbit_amplitudes(y: np.ndarray, oversample: int = 8) -> np.ndarray:
     """Max radius per (v, w) pair of ``y`` (N, 2m), N uniform samples of whole periods.
 
     The samples must not repeat the end point. Zero-padding the FFT gives the trigonometric
-    interpolant on an ``oversample``-times finer grid.
+    interpolant on an ``oversample``-times finer grid. For even N the Nyquist bin is its own
+    conjugate; padded it would count twice, so it is halved (the symmetric interpolant, which
+    passes through the samples).
     """
     n = y.shape[0]
     spec = np.fft.rfft(y, axis=0)
+    if n % 2 == 0 and oversample > 1:
+        spec[-1] *= 0.5
     fine = np.fft.irfft(spec, n=oversample * n, axis=0) * oversample
     r = np.hypot(fine[:, 0::2], fine[:, 1::2])
     return r.max(axis=0)
