@@ -16,8 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from rotordesign.analyses.base import AnalysisContext
-
-RPM = 30.0 / np.pi
+from rotordesign.units import RPM
 
 
 @dataclass(frozen=True)

@@ -26,8 +26,7 @@ from rotordesign.analyses.base import AnalysisContext
 from rotordesign.analyses.hb_response import FoldCurve, fold_boundary, locations
 from rotordesign.continuation import Settings
 from rotordesign.hb import FRC, HarmonicBalance, frc, write_csv
-
-RPM = 30.0 / np.pi
+from rotordesign.units import RPM
 
 
 @dataclass(frozen=True)

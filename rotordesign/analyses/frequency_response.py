@@ -28,8 +28,7 @@ from scipy.optimize import minimize_scalar
 from rotordesign.model.assembly import Rotor, assemble, unbalance_excitation
 from rotordesign.model.config import RotorModel
 from rotordesign.system import Excitation
-
-RPM = 30 / np.pi  # rad/s -> rpm
+from rotordesign.units import RPM
 
 
 def orbit_axes(V, W) -> tuple[np.ndarray, np.ndarray]:

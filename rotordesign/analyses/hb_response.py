@@ -25,8 +25,7 @@ from rotordesign.analyses.base import AnalysisContext
 from rotordesign.continuation import Settings, Status, trace_fold_curve
 from rotordesign.hb import HarmonicBalance, frc, write_csv
 from rotordesign.hb.frc import FRC, read_csv
-
-RPM = 30.0 / np.pi
+from rotordesign.units import RPM
 
 
 class BranchIncomplete(RuntimeError):

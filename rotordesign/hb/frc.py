@@ -12,8 +12,7 @@ from rotordesign.continuation.arclength import Scaled, Settings, trace
 from rotordesign.continuation.folds import locate_between
 from rotordesign.hb.residual import HarmonicBalance, orbit_amplitude
 from rotordesign.system import SecondOrderSystem
-
-RPM = 30.0 / np.pi  # rad/s → rpm
+from rotordesign.units import RPM
 
 
 @dataclass(frozen=True)

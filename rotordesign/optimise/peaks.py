@@ -25,8 +25,7 @@ from rotordesign.continuation.folds import locate_between
 from rotordesign.hb.residual import HarmonicBalance, orbit_amplitude
 from rotordesign.optimise.design import DesignSpace
 from rotordesign.optimise.sensitivity import PointSensitivity
-
-RPM = 30.0 / np.pi
+from rotordesign.units import RPM
 
 
 @dataclass

@@ -25,8 +25,7 @@ from rotordesign.hb.frc import FRC, frc, refine_peak
 from rotordesign.hb.residual import HarmonicBalance
 from rotordesign.optimise.design import DesignSpace
 from rotordesign.optimise.peaks import PeakSettings
-
-RPM = 30.0 / np.pi
+from rotordesign.units import RPM
 
 
 @dataclass(frozen=True)

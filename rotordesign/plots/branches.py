@@ -10,7 +10,7 @@ from collections.abc import Sequence
 import numpy as np
 from matplotlib.figure import Figure  # object API: no pyplot state, no backend change
 
-RPM = 30.0 / np.pi
+from rotordesign.units import RPM
 
 
 def _runs(flags: np.ndarray):

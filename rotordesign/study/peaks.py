@@ -23,8 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from rotordesign.model.config import RotorModel
-
-RPM = 30.0 / np.pi
+from rotordesign.units import RPM
 
 
 @dataclass(frozen=True)
