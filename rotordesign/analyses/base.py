@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -16,3 +16,11 @@ class AnalysisContext:
     progress: Callable[[str], None] = print  # one line per stage
     figures: bool = True
     nodes: tuple[str, ...] = ()  # output locations: support or mass names (empty = all supports)
+
+
+def case_label(values: Mapping[str, object], case_dir: Path) -> str:
+    """Legend label of a grid case: ``C=5.45e-05, k_bnl=1e+08`` (last path part of each grid
+    key), or the case folder's name when the case has no grid values."""
+    parts = [f"{k.split('.')[-1]}={v:g}" if isinstance(v, float) else f"{k}={v}"
+             for k, v in values.items()]  # fmt: skip
+    return ", ".join(parts) or Path(case_dir).name

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rotordesign.analyses.base import AnalysisContext
+from rotordesign.analyses.base import AnalysisContext, case_label
 from rotordesign.continuation import Settings, Status, trace_fold_curve
 from rotordesign.hb import HarmonicBalance, frc, write_csv
 from rotordesign.hb.frc import FRC, read_csv
@@ -194,9 +194,7 @@ def combine(cases: list[tuple[dict, dict, Path]], out_dir: Path) -> dict:
     for values, _, case_dir in cases:
         path = case_dir / "hb_frc.csv"
         if path.exists():
-            label = ", ".join(f"{k.split('.')[-1]}={v:g}" if isinstance(v, float) else f"{k}={v}"
-                              for k, v in values.items())  # fmt: skip
-            curves.append((label or case_dir.name, read_csv(path)))
+            curves.append((case_label(values, case_dir), read_csv(path)))
     if not curves:
         return {"n_curves": 0}
     lin = cases[0][2] / "linear_reference.csv"  # the same linear rotor for every case

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rotordesign.analyses.base import AnalysisContext
+from rotordesign.analyses.base import AnalysisContext, case_label
 from rotordesign.analyses.time_response import RPM, make_integrator, outputs_of
 
 
@@ -149,8 +149,7 @@ def combine(cases: list[tuple[dict, dict, Path]], out_dir: Path) -> dict:
         path = Path(case_dir) / "sweep.csv"
         if not path.exists():
             continue
-        label = ", ".join(f"{k.split('.')[-1]}={v:g}" if isinstance(v, float) else f"{k}={v}"
-                          for k, v in values.items()) or Path(case_dir).name  # fmt: skip
+        label = case_label(values, case_dir)
         for d, (rpm, amps) in read_csv(path).items():
             for name, amp in amps.items():
                 curves.setdefault(name, []).append((f"{label} {d}", rpm, amp))

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rotordesign.analyses.base import AnalysisContext
+from rotordesign.analyses.base import AnalysisContext, case_label
 from rotordesign.units import RPM
 
 
@@ -115,8 +115,7 @@ def combine(cases: list[tuple[dict, dict, Path]], out_dir: Path) -> dict:
         path = Path(case_dir) / "frc_linear.csv"
         if not path.exists():
             continue
-        label = ", ".join(f"{k.split('.')[-1]}={v:g}" if isinstance(v, float) else f"{k}={v}"
-                          for k, v in values.items()) or Path(case_dir).name  # fmt: skip
+        label = case_label(values, case_dir)
         rpm, amps = read_curve(path)
         for name, amp in amps.items():
             curves.setdefault(name, []).append((label, rpm, amp))
