@@ -12,8 +12,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spl
-from scipy.linalg import lapack
 
+from rotordesign.linalg import banded_lu
 from rotordesign.system import SecondOrderSystem
 
 DENSE_LIMIT = 60  # below this many DOFs a dense solve beats scipy's sparse LU overhead
@@ -80,17 +80,7 @@ class LinearStructure:
         b = self.band
         ab = np.zeros((3 * b + 1, self.n), dtype=complex, order="F")
         ab[self._band_index] = data
-        lu, piv, info = lapack.zgbtrf(ab, b, b, overwrite_ab=True)
-        if info != 0:
-            raise np.linalg.LinAlgError(f"dynamic stiffness is singular (zgbtrf info = {info})")
-
-        def solve(rhs: np.ndarray) -> np.ndarray:
-            x, info = lapack.zgbtrs(lu, b, b, np.asarray(rhs, dtype=complex), piv)
-            if info != 0:
-                raise np.linalg.LinAlgError(f"banded solve failed (zgbtrs info = {info})")
-            return x
-
-        return solve
+        return banded_lu(ab, b, b, "dynamic stiffness")
 
     def solver_h(self, h: int, w: float):
         """Solver of D_h(Ω); the last factorisation per harmonic is kept, since recovery and

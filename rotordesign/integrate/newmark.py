@@ -50,9 +50,9 @@ import casadi as ca
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-from scipy.linalg import lapack
 
 from rotordesign.integrate.newmark_kernels import Fused, newton_kernel, step_kernels
+from rotordesign.linalg import banded_lu
 from rotordesign.system import SecondOrderSystem
 
 BETA, DELTA = 0.25, 0.5
@@ -118,14 +118,7 @@ def _factorise(A, max_band: int = 32):
         return spla.splu(A.tocsc()).solve
     ab = np.zeros((2 * kl + ku + 1, n))
     np.add.at(ab, (kl + ku + A.row - A.col, A.col), A.data)
-    lub, piv, info = lapack.dgbtrf(ab, kl, ku)
-    if info != 0:
-        raise np.linalg.LinAlgError(f"Newmark effective stiffness is singular (dgbtrf info {info})")
-
-    def solve(b: np.ndarray) -> np.ndarray:
-        return lapack.dgbtrs(lub, kl, ku, b, piv)[0]
-
-    return solve
+    return banded_lu(ab, kl, ku, "Newmark effective stiffness")
 
 
 def _coefficients(dt: float) -> tuple[float, ...]:
