@@ -4,7 +4,10 @@
                                   [--every 1] [--no-newmark]
 
 HB: arclength continuation over 2000–5000 rpm with Floquet stability ("segments"), amplitudes at
-the three supports. Newmark: ``rotordesign.integrate.sweep.stepped_sweep`` (steady state by
+the three supports; the median of ``--repeat`` runs before and ``--repeat`` after the Newmark
+sweep (the speed of a shared machine drifts over the half minute the sweep takes), after a first
+call that also builds the CasADi Functions later HB runs of the same force laws reuse (its time
+is printed too). Newmark: ``rotordesign.integrate.sweep.stepped_sweep`` (steady state by
 detection at each speed, each speed started from the previous one) at the same number of speeds
 as the HB branch has points, uniformly spaced. ``--every k`` runs only every k-th sweep speed and
 scales the measured time by k (printed as an estimate). Prints both times, their ratio and the
@@ -41,6 +44,7 @@ def main() -> None:
     ap.add_argument("--H", type=int, default=1)
     ap.add_argument("--every", type=int, default=1)
     ap.add_argument("--no-newmark", action="store_true")
+    ap.add_argument("--repeat", type=int, default=5, help="HB runs; the median is reported")
     a = ap.parse_args()
     sfd = {"mu": 0.02976, "R": 0.025, "L": 0.005, "C": a.C}
     model = load_model(a.model, {"supports.support1.sfd": sfd})
@@ -50,11 +54,24 @@ def main() -> None:
     rng = (2000 / RPM, 5000 / RPM)
     print(f"{model.name}: {system.n_dof} DOFs, SFD C = {a.C:g} m at support1, H = {a.H}")
 
-    frc(system, rng, locs, n_harmonics=a.H, stability="none")  # warm-up (imports, CasADi)
     t0 = time.perf_counter()
-    hb = frc(system, rng, locs, n_harmonics=a.H, stability="segments")
-    t_hb = time.perf_counter() - t0
-    print(f"HB: {len(hb.speeds)} points, {len(hb.folds)} folds, {hb.message}: {t_hb:.3f} s")
+    frc(system, rng, locs, n_harmonics=a.H, stability="segments")  # first call: builds Functions
+    t_first = time.perf_counter() - t0
+    times: list[float] = []
+
+    def time_hb(runs: int):  # a ~0.1 s measurement on a shared machine: repeat, take the median
+        for _ in range(runs):
+            t0 = time.perf_counter()
+            result = frc(system, rng, locs, n_harmonics=a.H, stability="segments")
+            times.append(time.perf_counter() - t0)
+        return result
+
+    hb = time_hb(a.repeat)
+    print(
+        f"HB: {len(hb.speeds)} points, {len(hb.folds)} folds, {hb.message}: "
+        f"{np.median(times):.3f} s (median of {a.repeat}; first call {t_first:.3f} s, which also "
+        "builds the AFT and law Functions that later HB runs reuse)"
+    )
     for f in hb.folds:
         print(f"  fold {f.speed * RPM:8.1f} rpm ({f.speed / 2 / np.pi:.2f} Hz) "
               f"{f.amplitude * 1e6:7.2f} µm  {f.kind} on sweep {f.sweep}")  # fmt: skip
@@ -75,6 +92,12 @@ def main() -> None:
     t_nm = (time.perf_counter() - t0) * a.every
     note = f" (measured on every {a.every}th speed, × {a.every})" if a.every > 1 else ""
     print(f"Newmark sweep up: {len(hb.speeds)} speeds: {t_nm:.1f} s{note}")
+    time_hb(a.repeat)  # again after the sweep: the machine's speed drifts over half a minute
+    t_hb = float(np.median(times))
+    print(
+        f"HB: median {t_hb:.3f} s of {len(times)} runs before and after the sweep "
+        f"(range {min(times):.3f}–{max(times):.3f} s)"
+    )
     print(f"speed ratio Newmark / HB: {t_nm / t_hb:.0f}×  (target ≥ 300×; HB target < 2 s)")
     diff = largest_difference(hb, nm)
     print(

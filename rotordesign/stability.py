@@ -5,12 +5,22 @@ The variational equation about the HB orbit is linear and T-periodic,
     M δq'' + (C + Ω G − B ∂f/∂v(t) Bᵀ) δq' + (K − B ∂f/∂u(t) Bᵀ) δq = 0,
 
 with ∂f/∂u, ∂f/∂v from the force laws' AD Jacobians along the HB orbit u(t) = Bᵀ q(t). The
-monodromy matrix Φ (2n × 2n) is the product of one-step maps over a period: on dense models the
-exponential midpoint rule expm(h A(t_j+½)) (exact for constant coefficients: stiff, damped modes
-decay instead of sitting near −1 as the trapezoidal rule leaves them); on large sparse models the
-average-acceleration (trapezoidal) rule with one sparse LU and a rank-k Woodbury update per step.
-Both are symmetric, so Richardson extrapolation over N and 2N steps gives fourth order. Stable
-means every multiplier μ (eigenvalue of Φ) has |μ| < 1 + tol.
+monodromy matrix Φ (2n × 2n) is the product of one-step maps over a period. Three rules:
+
+* "etd" (default for dense models): the state matrix splits as A(t) = A₀ + P Q(t) Rᵀ, A₀ with the
+  period-mean of the force Jacobians and a rank-k periodic remainder acting through the
+  nonlinear coordinates only. A₀ is integrated exactly (one matrix exponential per period, not per
+  step), the remainder by exponential time differencing with its forcing interpolated linearly
+  over each step (the φ₁, φ₂ weights come from the same exponential). Stiff, damped modes decay
+  exactly as they should, and a step costs one 2n × 2n product.
+* "exponential": the exponential midpoint rule Π expm(h A(t_j+½)), one exponential per step
+  (an independent check of "etd", ~5× slower).
+* "trapezoid": the average-acceleration rule with one sparse LU and a rank-k Woodbury update per
+  step, for large sparse models used directly.
+
+All three are symmetric second-order rules whose error expands in even powers of h, so
+Richardson extrapolation over N and 2N steps gives fourth order. Stable means every multiplier μ
+(eigenvalue of Φ) has |μ| < 1 + tol.
 
 For large models :func:`reduced_system` keeps the low modes plus static attachment modes of the
 nonlinear coordinates (what ``frc`` uses). Stability only changes at bifurcations, so
@@ -29,6 +39,7 @@ import scipy.sparse.linalg as spl
 
 from rotordesign.hb.fourier import basis_matrix
 from rotordesign.hb.residual import HarmonicBalance
+from rotordesign.hb.sampled import law_jacobians
 
 DENSE_LIMIT = 60
 
@@ -56,20 +67,15 @@ def floquet_multipliers(
 ) -> np.ndarray:
     """Eigenvalues of the monodromy matrix about the HB solution ``x`` at ``speed`` [rad/s].
 
-    ``method``: "exponential" (exponential midpoint rule, dense models: exact for constant
-    coefficients, so stiff modes decay as they should), "trapezoid" (average acceleration; dense or
-    sparse + Woodbury), "auto" = exponential up to ``DENSE_LIMIT`` DOFs. Both are symmetric
-    second-order rules whose error expands in even powers of h, so ``richardson`` combines n_steps
-    and 2·n_steps as (4 Φ_2N − Φ_N)/3 (fourth order): near a fold the critical multiplier is then
-    accurate to ~1e-5 instead of ~1e-2.
+    ``method``: "etd", "exponential" or "trapezoid" (see the module docstring); "auto" = etd up
+    to ``DENSE_LIMIT`` DOFs, trapezoid (sparse) above. All are exact for constant coefficients
+    except the trapezoid's Cayley map. ``richardson`` combines n_steps and 2·n_steps as
+    (4 Φ_2N − Φ_N)/3 (fourth order): near a fold the critical multiplier is then accurate to
+    ~1e-5 instead of ~1e-2.
     """
-    if method == "auto":
-        method = "exponential" if hb.system.n_dof <= DENSE_LIMIT else "trapezoid"
     if richardson:
-        phi = (
-            4 * monodromy(hb, x, speed, 2 * n_steps, method)
-            - monodromy(hb, x, speed, n_steps, method)
-        ) / 3
+        phi_n, phi_2n = monodromy_pair(hb, x, speed, n_steps, method)
+        phi = (4 * phi_2n - phi_n) / 3
     else:
         phi = monodromy(hb, x, speed, n_steps, method)
     mu = np.linalg.eigvals(phi)
@@ -78,19 +84,37 @@ def floquet_multipliers(
     return mu
 
 
+def monodromy_pair(
+    hb: HarmonicBalance, x: np.ndarray, speed: float, n_steps: int, method: str = "auto"
+) -> tuple[np.ndarray, np.ndarray]:
+    """(Φ_N, Φ_2N), N = n_steps, for Richardson extrapolation. ETD computes both from one
+    linearisation on 2N + 1 nodes and one matrix exponential (the N-step one is its square)."""
+    if method == "auto":
+        method = "etd" if hb.system.n_dof <= DENSE_LIMIT else "trapezoid"
+    if method != "etd":
+        return tuple(monodromy(hb, x, speed, m, method) for m in (n_steps, 2 * n_steps))
+    tau = 2 * np.pi * np.arange(2 * n_steps + 1) / (2 * n_steps)
+    dfdu, dfdv = _linearisation(hb, x, speed, tau)
+    return _monodromy_etd(hb.system, hb.B, dfdu, dfdv, speed, np.pi / speed / n_steps, True)
+
+
 def monodromy(
     hb: HarmonicBalance, x: np.ndarray, speed: float, n_steps: int, method: str = "trapezoid"
 ) -> np.ndarray:
     """Monodromy matrix (2n × 2n, state (q, q')) over one period in n_steps steps."""
     system, B, k = hb.system, hb.B, hb.k
     n, h = system.n_dof, 2 * np.pi / speed / n_steps
+    if method == "auto":
+        method = "etd" if n <= DENSE_LIMIT else "trapezoid"
     if method == "exponential":
         tau_mid = 2 * np.pi * (np.arange(n_steps) + 0.5) / n_steps
         return _monodromy_exponential(system, B, *_linearisation(hb, x, speed, tau_mid), speed, h)
-    if method != "trapezoid":
-        raise ValueError(f"method must be exponential, trapezoid or auto, got {method!r}")
+    if method not in ("trapezoid", "etd"):
+        raise ValueError(f"method must be etd, exponential, trapezoid or auto, got {method!r}")
     tau = 2 * np.pi * np.arange(n_steps + 1) / n_steps
     dfdu, dfdv = _linearisation(hb, x, speed, tau)
+    if method == "etd":
+        return _monodromy_etd(system, B, dfdu, dfdv, speed, h)
     if n <= DENSE_LIMIT:
         return _monodromy_dense(system, B, dfdu, dfdv, speed, h)
     M, K = sp.csc_matrix(system.M), sp.csc_matrix(system.K)
@@ -141,6 +165,58 @@ def _monodromy_exponential(system, B, dfdu, dfdv, speed, h):
     return _chain(sl.expm(h * A))
 
 
+def _monodromy_etd(system, B, dfdu, dfdv, speed, h, pair: bool = False):
+    """Exponential time differencing on A(t) = A₀ + P Q(t) Rᵀ (module docstring).
+
+    With q(t) = Q(t) Rᵀ z the periodic part of the nonlinear force's linearisation (k values) and
+    P = [0; M⁻¹B], one step is exact for q linear over the step:
+    z₊ = E z + W₁ q + W₂ q₊, E = e^{hA₀}, W₁ = h(φ₁ − φ₂)(hA₀)P, W₂ = hφ₂(hA₀)P, all read off
+    one exponential of an augmented matrix (Higham, Functions of Matrices, thm 10.11). q₊
+    depends on z₊ only through the 2k values Rᵀz₊, so the implicit step is a 2k × 2k solve.
+
+    ``pair``: also the monodromy on every other node (steps of 2h) with the same A₀, whose
+    propagators are the square of the augmented exponential; returns (Φ_2h, Φ_h).
+    """
+    import scipy.linalg as sl
+
+    n, k = system.n_dof, B.shape[1]
+    m = 2 * n
+    dense = lambda A: sp.csc_matrix(A).toarray()  # noqa: E731
+    M, K, C0 = dense(system.M), dense(system.K), dense(system.damping(speed))
+    du_bar, dv_bar = dfdu[:-1].mean(axis=0), dfdv[:-1].mean(axis=0)  # nodes 0..N−1: one period
+    Minv = np.linalg.solve(M, np.hstack([K - B @ du_bar @ B.T, C0 - B @ dv_bar @ B.T, B]))
+    X = np.zeros((m + 2 * k, m + 2 * k))  # h [[A₀, P, 0], [0, 0, I/h], [0, 0, 0]]
+    X[:n, n:m] = h * np.eye(n)
+    X[n:m, :m] = -h * Minv[:, :m]  # −M⁻¹K̄, −M⁻¹C̄
+    X[n:m, m : m + k] = h * Minv[:, m:]  # P = M⁻¹B
+    X[m : m + k, m + k :] = np.eye(k)
+    Q = np.concatenate([dfdu - du_bar, dfdv - dv_bar], axis=2)  # (N+1, k, 2k)
+    R = np.zeros((2 * k, m))  # Rᵀ z = (u, v) of the nonlinear coordinates
+    R[:k, :n], R[k:, n:] = B.T, B.T
+    Ex = sl.expm(X)
+    fine = _etd_steps(Ex, h, h, Q, R, m, k)
+    if not pair:
+        return fine
+    return _etd_steps(Ex @ Ex, 2 * h, h, Q[::2], R, m, k), fine
+
+
+def _etd_steps(Ex, step, h, Q, R, m, k):
+    """Φ over len(Q) − 1 steps from the augmented exponential Ex of the step ``step``: its blocks
+    are e^{τA₀}, τφ₁P and τ²φ₂P/h (τ = step; X was built with I/h in its corner)."""
+    E, F1, W2 = Ex[:m, :m], Ex[:m, m : m + k], Ex[:m, m + k :] * (h / step)
+    W1 = F1 - W2
+    # q₊ = Q₊ (I − Rᵀ W₂ Q₊)⁻¹ Rᵀ (E z + W₁ q): the per-step gains, all at once
+    lhs = np.eye(2 * k) - (R @ W2) @ Q[1:]
+    gain = np.linalg.solve(lhs.transpose(0, 2, 1), Q[1:].transpose(0, 2, 1)).transpose(0, 2, 1)
+    Z = np.eye(m)
+    q = Q[0] @ R
+    for j in range(Q.shape[0] - 1):
+        Y = E @ Z + W1 @ q
+        q = gain[j] @ (R @ Y)
+        Z = Y + W2 @ q
+    return Z
+
+
 def _chain(A: np.ndarray) -> np.ndarray:
     """A[N−1] ⋯ A[1] A[0] as a binary tree of batched products."""
     while A.shape[0] > 1:
@@ -159,10 +235,36 @@ def _linearisation(hb: HarmonicBalance, x: np.ndarray, speed: float, tau: np.nda
     E = basis_matrix(hb.n_harmonics, tau)
     coef = x.reshape(hb.basis.n_coef, k)
     u, v = E @ coef, speed * (E @ (hb.basis.d_tau @ coef))
-    _, du, dv = hb.system.local_force.map(tau.size)(u.T, v.T)
-    du = np.asarray(du).reshape(k, tau.size, k).transpose(1, 0, 2)
-    dv = np.asarray(dv).reshape(k, tau.size, k).transpose(1, 0, 2)
+    N, system = tau.size, hb.system
+    du, dv = np.zeros((N, k, k)), np.zeros((N, k, k))  # block diagonal: one block per element
+    for e, sl in zip(system.nonlinear, system.local_slices(), strict=True):
+        ju, jv = law_jacobians(e.law.function, N)(u[:, sl].T, v[:, sl].T, e.params)
+        m = sl.stop - sl.start  # (m, N·m) = N blocks side by side → (N, m, m)
+        du[:, sl, sl] = np.asarray(ju).reshape(m, N, m).transpose(1, 0, 2)
+        dv[:, sl, sl] = np.asarray(jv).reshape(m, N, m).transpose(1, 0, 2)
     return du, dv
+
+
+def stable_point(
+    hb: HarmonicBalance, x: np.ndarray, speed: float, tol: float = 1e-6, n_max: int = 256
+) -> bool:
+    """Stability label with the step count doubled (from 16) until the label is certain.
+
+    The extrapolated spectral radius ρ_R is trusted once its distance from 1 + tol exceeds
+    |ρ_R − ρ_2N|, the change that extrapolation made, which bounds the extrapolated error with a
+    wide margin (that error is ~16× smaller than the plain one). Away from bifurcations 16 and 32
+    steps decide; next to a fold (ρ − 1 ~ 1e-4) it refines to 128 or 256 steps.
+    """
+    n = 16
+    while True:
+        phi_n, phi_2n = monodromy_pair(hb, x, speed, n)
+        mu_r = np.linalg.eigvals((4 * phi_2n - phi_n) / 3)
+        if not np.all(np.isfinite(mu_r)):
+            raise RuntimeError(f"non-finite Floquet multipliers at {speed * 30 / np.pi:.2f} rpm")
+        rho_r, rho_2n = np.abs(mu_r).max(), np.abs(np.linalg.eigvals(phi_2n)).max()
+        if abs(rho_r - (1 + tol)) > abs(rho_r - rho_2n) or 2 * n >= n_max:
+            return bool(rho_r < 1 + tol)
+        n *= 2
 
 
 def is_stable(multipliers: np.ndarray, tol: float = 1e-6) -> bool:
@@ -227,9 +329,11 @@ def reduced_system(system, speed_max: float, n_harmonics: int = 1, factor: float
 
     dense = lambda A: sp.csc_matrix(A).toarray()  # noqa: E731
     M, K, C, G = dense(system.M), dense(system.K), dense(system.C), dense(system.G)
-    w2, phi = sl.eigh(K, M)
     w_cut = max(factor, 2 * n_harmonics + 2) * speed_max
-    keep = max(int(np.sum(w2 <= w_cut**2)), min(20, len(w2)))
+    w2, phi = sl.eigh(K, M, subset_by_value=(-np.inf, w_cut**2))  # the low modes only
+    if w2.size < min(20, K.shape[0]):
+        w2, phi = sl.eigh(K, M, subset_by_index=(0, min(20, K.shape[0]) - 1))
+    keep = w2.size
     attach = np.linalg.solve(K, system.placement) if system.n_local else np.zeros((system.n_dof, 0))
     modes = phi[:, :keep]  # M-orthonormal
     # M-orthogonalise the attachment shapes against the kept modes and drop the directions that

@@ -122,3 +122,48 @@ def test_check_sees_refined_fold_points():
     br = trace(p, np.array([_root(p, -1.0)]), (-1.0, 1.0), x_scale=1.0, check=stop)
     assert br.status is Status.STOPPED and br.message == "fold beyond limit"
     assert not br.folds and br.lam.max() < lam_f - 1e-9
+
+
+class CountingLam(Cubic):
+    """The S-curve, counting the distinct λ values it is evaluated at (what HB pays for)."""
+
+    def __init__(self, **kw):
+        super().__init__(**kw)
+        self.lams = set()
+
+    def residual(self, x, lam):
+        self.lams.add(float(lam))
+        return super().residual(x, lam)
+
+
+def test_constant_lambda_corrector_gives_the_same_branch_with_fewer_lambda_values():
+    """Against Keller's corrector alone (fix_lam_above > 1): the same folds (both at the
+    the analytic turning points), every point on the curve (residual < 1e-9), and fewer
+    distinct λ evaluations, since steps away from the folds hold λ fixed."""
+    runs = {}
+    for name, above in (("mixed", Settings().fix_lam_above), ("keller", 2.0)):
+        p = CountingLam()
+        br = trace(
+            p, np.array([_root(p, -1.0)]), (-1.0, 1.0), 1.0, settings=Settings(fix_lam_above=above)
+        )
+        runs[name] = (br, len(p.lams))
+        lam_f = 2 / (3 * np.sqrt(3))
+        assert [round(f.lam / lam_f, 9) for f in br.folds] == [1.0, -1.0]
+        R = [p.residual(x, lam)[0][0] for x, lam in zip(br.x, br.lam, strict=True)]
+        assert np.max(np.abs(R)) < 1e-9
+    assert runs["mixed"][1] < 0.8 * runs["keller"][1]
+
+
+def test_constant_lambda_corrector_does_not_jump_to_another_branch():
+    """Oversized steps (0.51 and 0.83 of the λ range) on the S-curve: a constant-λ Newton from a
+    predictor beyond a fold converges to another branch at that λ, skipping the fold (measured:
+    without the reach guard both runs lose a fold). With the guard such a step is redone on
+    Keller's plane: both folds (analytic kinds max, min) and the range end are reached."""
+    for step in (0.513, 0.829):
+        runs = {}
+        for reach in (Settings().fix_lam_reach, 1e9):
+            p = Cubic()
+            st = Settings(step=step, step_max=step, fix_lam_reach=reach)
+            br = trace(p, np.array([_root(p, -1.0)]), (-1.0, 1.0), 1.0, settings=st)
+            runs[reach] = [f.kind for f in br.folds] == ["max", "min"] and br.lam[-1] == 1.0
+        assert runs == {Settings().fix_lam_reach: True, 1e9: False}, step

@@ -157,3 +157,21 @@ def test_fold_map_analysis_writes_the_curve_and_its_checks(tmp_path):
     calibrated = load_model(PAPER, {"supports.support1.sfd": SFD})
     with pytest.raises(ValueError, match="not bistable"):
         mod.run(AnalysisContext(calibrated, tmp_path / "cal", progress=lambda s: None), opts)
+
+
+def test_adaptive_stability_labels_match_a_fine_floquet_reference_next_to_the_folds(window):
+    """Reference: Richardson-extrapolated multipliers at 256/512 steps on the same reduced model.
+    The adaptive labels (from 16 steps, doubled while the label is uncertain) agree on the three
+    points each side of both folds, where |μ| − 1 is ~1e-4…1e-2, and at the range ends."""
+    from rotordesign import stability as st
+
+    _, system, hb, res = window
+    reduced = st.reduced_system(system, res.speeds.max(), 1)
+    model = st.StabilityModel(reduced, reduced.placement, hb.k, 1, hb.basis)
+    idx = {0, len(res.speeds) - 1}
+    for f in res.folds:
+        idx |= {f.index + d for d in (-3, -2, -1, 1, 2, 3)}
+    for i in sorted(idx):
+        x, w = res.states[i], res.speeds[i]
+        ref = st.is_stable(st.floquet_multipliers(model, x, w, 256))
+        assert st.stable_point(model, x, w) == ref, f"point {i} at {w * RPM:.2f} rpm"

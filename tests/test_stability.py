@@ -112,7 +112,8 @@ def test_user_law_velocity_dependent():
     )
 
 
-def test_richardson_is_fourth_order():
+@pytest.mark.parametrize("method", ["etd", "exponential"])
+def test_richardson_is_fourth_order(method):
     """Time-varying case (Duffing-type cubic oscillator about its HB orbit): the plain rule
     converges as h², the extrapolated one as h⁴ (reference: 1024 extrapolated steps)."""
     u, v, p = ca.SX.sym("u", 1), ca.SX.sym("v", 1), ca.SX.sym("p", 1)
@@ -120,7 +121,30 @@ def test_richardson_is_fourth_order():
     el = NonlinearElement("cubic", law, [40.0], np.eye(1))
     hb = HarmonicBalance(_oscillator(nonlinear=(el,)), 5)
     x, w = hb.solve(5.5), 5.5
-    ref = np.sort_complex(floquet_multipliers(hb, x, w, 1024))
-    err = lambda n, r: np.abs(np.sort_complex(floquet_multipliers(hb, x, w, n, r)) - ref).max()  # noqa: E731
+    ref = np.sort_complex(floquet_multipliers(hb, x, w, 1024, method=method))
+    mu = lambda n, r: floquet_multipliers(hb, x, w, n, r, method)  # noqa: E731
+    err = lambda n, r: np.abs(np.sort_complex(mu(n, r)) - ref).max()  # noqa: E731
     assert 3.5 < err(16, False) / err(32, False) < 4.5
     assert 12 < err(16, True) / err(32, True) < 20
+
+
+def test_etd_is_exact_for_constant_coefficients():
+    """LTI: μ = e^{λT} (analytic roots of m s² + c s + k); the ETD rule integrates A₀ exactly."""
+    m, c, k, speed = 2.0, 0.3, 50.0, 3.0
+    hb = HarmonicBalance(_oscillator(m, c, k), 1)
+    mu = np.sort_complex(floquet_multipliers(hb, np.zeros(0), speed, 8, False, "etd"))
+    lam = np.roots([m, c, k])
+    assert np.max(np.abs(mu - np.sort_complex(np.exp(lam * 2 * np.pi / speed)))) < 1e-12
+
+
+def test_etd_agrees_with_the_exponential_midpoint_rule_on_a_gyroscopic_chain():
+    """Two independent rules, both extrapolated, on a time-varying 12-DOF system (cubic spring
+    about its HB orbit, skew coupling): both converge as h⁴ and agree to 1e-6 at 512 steps
+    (the period spans ~14 cycles of the highest mode)."""
+    system = _chain(12)
+    hb = HarmonicBalance(system, 3)
+    w = 20.0
+    x = hb.solve(w)
+    a = np.sort_complex(floquet_multipliers(hb, x, w, 512, True, "etd"))
+    b = np.sort_complex(floquet_multipliers(hb, x, w, 512, True, "exponential"))
+    assert np.abs(x).max() > 1e-5 and np.max(np.abs(a - b)) < 1e-6

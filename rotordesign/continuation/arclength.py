@@ -1,5 +1,14 @@
 """Pseudo-arclength continuation of R(x, λ) = 0: predictor–corrector with step control.
 
+The predictor follows the tangent (with the curvature of the last step). The corrector solves R = 0
+on a hyperplane through the predicted point: the one of constant λ where the branch is not close to
+turning (|t_λ| ≥ ``Settings.fix_lam_above``), since a problem whose λ-dependent part is costly
+(HB: one factorisation of the linear structure per speed) then evaluates it once per step, else
+the one normal to the tangent (Keller's pseudo-arclength). Both give exact branch points. A
+constant-λ corrector that fails, or lands farther than ``fix_lam_reach`` × step from the predicted
+point (it might have reached another branch at that λ), is redone on the tangent hyperplane. Folds
+are detected by the sign of t_λ and refined on tangent hyperplanes.
+
 Knows a residual protocol only (:class:`Problem`), not harmonic balance. Works in scaled variables
 y = (x / x_scale, λ / λ_scale) with residual R / r_scale, so that amplitudes of 1e-5 m and speeds of
 500 rad/s weigh alike. Every corrector iterate is checked for finiteness and for the residual; a
@@ -9,11 +18,13 @@ y = (x / x_scale, λ / λ_scale) with residual R / r_scale, so that amplitudes o
 from __future__ import annotations
 
 import enum
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
+from scipy.linalg import lapack
 
 
 class Problem(Protocol):
@@ -42,6 +53,8 @@ class Settings:
     shrink: float = 0.5
     max_turn_deg: float = 20.0  # reject a step whose tangent turns more than this
     max_dlam: float = np.inf  # largest λ increment per step, scaled (λ range = 1)
+    fix_lam_above: float = 0.05  # |t_λ| from which the corrector holds λ (> 1: always Keller's)
+    fix_lam_reach: float = 0.25  # ... if it lands within this × step of the predicted point
 
 
 @dataclass(frozen=True)
@@ -81,16 +94,22 @@ class Scaled:
     def eval(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         x, lam = self.split(y)
         R, Jx, Jl = self.problem.residual(x, lam)
-        J = np.column_stack([Jx * self.xs, Jl * self.ls]) / np.reshape(self.rs, (-1, 1))
+        J = np.empty((Jx.shape[0], Jx.shape[1] + 1))
+        J[:, :-1], J[:, -1] = Jx * self.xs, Jl * self.ls
+        J /= np.reshape(self.rs, (-1, 1))
         return R / self.rs, J
 
     def tangent(self, J: np.ndarray, previous: np.ndarray) -> np.ndarray:
-        t = np.linalg.solve(np.vstack([J, previous]), np.append(np.zeros(J.shape[0]), 1.0))
+        b = np.zeros(J.shape[0] + 1)
+        b[-1] = 1.0
+        t = solve_small(np.vstack([J, previous]), b)
         t /= np.linalg.norm(t)
         return t if t @ previous > 0 else -t
 
     def correct(self, y_pred: np.ndarray, t: np.ndarray, settings: Settings):
         """Newton on [R(y); tᵀ(y − y_pred)] = 0. Returns (y, J, iterations) or None.
+
+        ``t`` is the hyperplane's normal: the tangent, or e_λ to hold λ at its predicted value.
 
         A point is accepted only on its own evaluated residual (finite, below tol; or below
         10·tol once the Newton update has stalled at round-off), never on a predicted one.
@@ -101,17 +120,48 @@ class Scaled:
                 R, J = self.eval(y)
             except (RuntimeError, ValueError, np.linalg.LinAlgError):
                 return None
-            if not (np.all(np.isfinite(R)) and np.all(np.isfinite(J))):
+            res = float(np.max(np.abs(R), initial=0.0))
+            if not (math.isfinite(res) and math.isfinite(float(J.sum()))):  # NaN/inf propagate
                 return None
-            res = np.max(np.abs(R), initial=0.0)
             if res < settings.tol or (stalled and res < 10 * settings.tol):
                 return y, J, max(it, 1)
-            dy = np.linalg.solve(np.vstack([J, t]), -np.append(R, t @ (y - y_pred)))
-            if not np.all(np.isfinite(dy)):
+            A, b = np.empty((J.shape[0] + 1, J.shape[1])), np.empty(J.shape[0] + 1)
+            A[:-1], A[-1], b[:-1], b[-1] = J, t, -R, -(t @ (y - y_pred))
+            dy = solve_small(A, b)
+            if not math.isfinite(float(dy.sum())):
                 return None
             y = y + dy
             stalled = np.max(np.abs(dy)) < 1e-3 * settings.tol**0.5
         return None
+
+
+def solve_small(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """A⁻¹ b by LAPACK's dgesv directly: 3 µs instead of numpy's 11 µs at n ≈ 7, which matters
+    at a few hundred corrector iterations per branch. Raises LinAlgError if A is singular."""
+    lu, piv, x, info = lapack.dgesv(A, b)
+    if info > 0:
+        raise np.linalg.LinAlgError(f"singular bordered system (dgesv info = {info})")
+    return x
+
+
+def predict(y: np.ndarray, t: np.ndarray, h: float, last) -> np.ndarray:
+    """The point at arclength h ahead: the cubic Hermite curve through the previous point and
+    this one (positions and unit tangents, chord length as arclength) extrapolated, error O(h⁴);
+    the tangent line at the first step."""
+    if last is None:
+        return y + h * t
+    y0, t0 = last
+    L = float(np.linalg.norm(y - y0))
+    if L == 0.0:
+        return y + h * t
+    u = 1.0 + h / L
+    h00, h10, h01, h11 = (
+        2 * u**3 - 3 * u**2 + 1,
+        u**3 - 2 * u**2 + u,
+        3 * u**2 - 2 * u**3,
+        u**3 - u**2,
+    )
+    return h00 * y0 + h10 * L * t0 + h01 * y + h11 * L * t
 
 
 def newton_fixed(problem: Problem, x0: np.ndarray, lam: float, r_scale=1.0, tol=1e-10, max_iter=30):
@@ -159,12 +209,21 @@ def trace(
     t = S.tangent(S.eval(y)[1], np.append(np.zeros(x.size), np.sign(lam1 - lam0) or 1.0))
     ys, ts, folds = [y], [t], []
     h, status, message, total_it = settings.step, Status.MAX_STEPS, "", 0
+    last = None  # (y, t) of the previous accepted point: the predictor's Hermite cubic
+    e_lam = np.append(np.zeros(x.size), 1.0)
     reason = check(x, lam0) if check is not None else None
     if reason:
         status, message = Status.STOPPED, reason
     while not reason and len(ys) < settings.max_steps:
         h = min(h, max(settings.max_dlam / max(abs(t[-1]), 1e-12), settings.step_min))
-        out = S.correct(y + h * t, t, settings)
+        y_pred = predict(y, t, h, last)
+        out = None
+        if abs(t[-1]) >= settings.fix_lam_above:
+            out = S.correct(y_pred, e_lam, settings)
+            if out is not None and np.linalg.norm(out[0] - y_pred) > settings.fix_lam_reach * h:
+                out = None  # far along λ = const: maybe another branch; take Keller's plane
+        if out is None:
+            out = S.correct(y_pred, t, settings)
         if out is not None:
             y_new, J_new, it = out
             t_new = S.tangent(J_new, t)
@@ -196,7 +255,7 @@ def trace(
             status, message = Status.STOPPED, reason
             break
         if np.sign(t_new[-1]) != np.sign(t[-1]) and t[-1] != 0:
-            yf, tf = refine_fold(S, y, t, h, settings)
+            yf, tf = refine_fold(S, y, t, float(t @ (y_new - y)), settings)  # y_new: on that plane
             reason = check(*S.split(yf)) if check is not None else None
             if reason:  # the fold lies beyond the limit: the branch ends before it
                 status, message = Status.STOPPED, reason
@@ -208,6 +267,7 @@ def trace(
         ts.append(t_new)
         if on_point is not None:
             on_point(lam_new)
+        last = (y, t)
         y, t = y_new, t_new
         if it <= settings.fast_iter:
             h = min(h * settings.grow, settings.step_max)

@@ -5,6 +5,8 @@ The linear part k_b sits in K; this law is the cubic load only: F = âˆ’k_bnl (vÂ
 
 from __future__ import annotations
 
+import functools
+
 import casadi as ca
 
 from rotordesign.system import ForceLaw
@@ -12,6 +14,7 @@ from rotordesign.system import ForceLaw
 PARAMS = ("k_bnl",)
 
 
+@functools.cache  # one law object: functions built from it (HB's AFT) can be reused
 def cubic_support_law() -> ForceLaw:
     u, v, p = ca.SX.sym("u", 2), ca.SX.sym("v", 2), ca.SX.sym("p", 1)
     f = -p[0] * u**3

@@ -20,6 +20,8 @@ relative 10⁻¹⁸ at any e the solvers reach. At e = 0 the force is the linear
 
 from __future__ import annotations
 
+import functools
+
 import casadi as ca
 import numpy as np
 
@@ -49,6 +51,7 @@ def sfd_force(u, v, p):
     return -(ks / C) * ca.vertcat(fv, fw)
 
 
+@functools.cache  # one law object: functions built from it (HB's AFT) can be reused
 def sfd_law() -> ForceLaw:
     u, v, p = ca.SX.sym("u", 2), ca.SX.sym("v", 2), ca.SX.sym("p", 4)
     f = ca.Function("sfd", [u, v, p], [sfd_force(u, v, p)], ["u", "v", "p"], ["f"])

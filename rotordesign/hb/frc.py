@@ -10,7 +10,7 @@ import numpy as np
 
 from rotordesign.continuation.arclength import Scaled, Settings, trace
 from rotordesign.continuation.folds import locate_between
-from rotordesign.hb.residual import HarmonicBalance, orbit_amplitude
+from rotordesign.hb.residual import HarmonicBalance, orbit_amplitude, orbit_amplitudes
 from rotordesign.system import SecondOrderSystem
 from rotordesign.units import RPM
 
@@ -82,8 +82,11 @@ def frc(
         guesses = [np.abs(hb.linear_guess(w)).max(initial=0.0) for w in np.linspace(w0, w1, 9)]
         x_scale = float(np.sqrt(np.mean(np.square(guesses)))) or 1.0
 
+    seen: dict[bytes, dict[str, float]] = {}  # ε of every point the check saw, by state
+
     def check(x: np.ndarray, w: float) -> str | None:
-        for name, value in hb.max_measures(x).items():
+        measures = seen[x.tobytes()] = hb.max_measures(x)
+        for name, value in measures.items():
             if value >= eps_limit:
                 return (
                     f"{name}: ε = {value:.4f} ≥ limit {eps_limit:g} at {w * RPM:.1f} rpm; "
@@ -91,23 +94,23 @@ def frc(
                 )
         return None
 
-    x0 = hb.solve(w0)
-    branch = trace(hb, x0, (w0, w1), x_scale=x_scale, settings=settings, check=check)
-    n = branch.lam.size
     names = tuple(locations)
-    amps = np.zeros((n, len(names)))
-    if names:  # one recovery per point for all locations
-        P = np.hstack(
-            [np.asarray(locations[m], dtype=float).reshape(system.n_dof, -1) for m in names]
-        )
-        cols = np.cumsum([0] + [np.asarray(locations[m]).reshape(system.n_dof, -1).shape[1]
-                                for m in names])  # fmt: skip
-        for i in range(n):
-            ph = hb.response(branch.x[i], branch.lam[i], P)
-            amps[i] = [
-                orbit_amplitude(ph[:, a:b]) for a, b in zip(cols[:-1], cols[1:], strict=True)
-            ]
-    measures = [hb.max_measures(x) for x in branch.x]
+    blocks = [np.asarray(locations[m], dtype=float).reshape(system.n_dof, -1) for m in names]
+    P = np.hstack(blocks) if names else None
+    hb.record_outputs(P)  # the recovery below then reuses the trace's factorisations
+    try:
+        x0 = hb.solve(w0)
+        branch = trace(hb, x0, (w0, w1), x_scale=x_scale, settings=settings, check=check)
+        n = branch.lam.size
+        amps = np.zeros((n, len(names)))
+        if names:  # one recovery per point for all locations, then all amplitudes at once
+            ph = hb.responses(branch.x, branch.lam, P)
+            cols = np.cumsum([0] + [b.shape[1] for b in blocks])
+            for j, (a, b) in enumerate(zip(cols[:-1], cols[1:], strict=True)):
+                amps[:, j] = orbit_amplitudes(ph[:, :, a:b])
+    finally:
+        hb.record_outputs(None)
+    measures = [seen.get(x.tobytes()) or hb.max_measures(x) for x in branch.x]
     eps_names = tuple(measures[0]) if measures else ()
     eps = np.array([[m[e] for e in eps_names] for m in measures]).reshape(n, len(eps_names))
     fold_idx = [f.index for f in branch.folds]
@@ -119,7 +122,7 @@ def frc(
             reduced = st.reduced_system(system, max(w0, w1), hb.n_harmonics)
             hb_st = st.StabilityModel(reduced, reduced.placement, hb.k, hb.n_harmonics, hb.basis)
         stable = st.label_branch(
-            lambda i: st.is_stable(st.floquet_multipliers(hb_st, branch.x[i], branch.lam[i])),
+            lambda i: st.stable_point(hb_st, branch.x[i], branch.lam[i]),
             n,
             fold_idx,
             mode=stability,

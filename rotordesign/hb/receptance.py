@@ -1,10 +1,27 @@
 """The linear structure at each harmonic: D_h(Ω) = K − (hΩ)² M + i hΩ (C + Ω G), its solves.
 
 Receptances H_h = Bᵀ D_h⁻¹ B, loads U_ext,h = Bᵀ D_h⁻¹ F_h and their Ω- and design-derivatives,
-from one LU of D_h per call: dense below ``DENSE_LIMIT`` DOFs; LAPACK's banded LU (zgbtrf) when
-the matrices are banded, as an FE shaft in natural node order is (half-bandwidth 7 for the paper
-rotor: measured 4× cheaper per factorisation than SuperLU, whose Python overhead dominates at
-this size); scipy's SuperLU otherwise (e.g. modal damping makes C dense).
+from one LU of D_h per call: dense below ``DENSE_LIMIT`` DOFs; LAPACK's banded LU when the
+matrices are banded, as an FE shaft in natural node order is; scipy's SuperLU otherwise (e.g.
+modal damping makes C dense).
+
+The banded path (half-bandwidth 7 for the paper rotor, 176 DOFs) is the hot spot of HB
+continuation, so it calls LAPACK/BLAS directly and does nothing per call that can be done once:
+
+* K, M, C, G are stored once in LAPACK band layout (``ab[2b + i − j, j] = A[i, j]``, b the
+  half-bandwidth, b extra rows for zgbtrf's fill-in), so D_h is one 4-term combination
+  ``c @ S`` that is already the Fortran-ordered array zgbtrf factors in place; ∂D_h/∂Ω likewise
+  (3 terms, zgbmv layout ``a[b + i − j, j]``).
+* ``Y = D⁻¹ [B F]`` by zgbtrs with the right-hand sides in place. The Ω-derivatives reuse the
+  LU: ∂(D⁻¹)/∂Ω = −D⁻¹ D' D⁻¹, so Bᵀ ∂(D⁻¹)/∂Ω [B F] = −Wᵀ D' Y = −(D'ᵀ W)ᵀ Y with
+  W = D⁻ᵀ B (a transposed solve with the same LU, k right-hand sides): k band products (zgbmv)
+  instead of a sparse product and a second solve with k + 1 right-hand sides.
+* F_h = 0 for h ≥ 2 (the load is synchronous), so those harmonics solve for B only.
+
+All of it is exact (identities, no approximation): it agrees with a dense solve to round-off.
+Measured on the paper rotor, 1 thread, shared 2-core VM: ``harmonic(1, Ω, B, True)`` 150–210 µs
+→ 113–131 µs (min over repeats; medians 300 → 200 µs), of which ~70 µs is zgbtrf + zgbtrs + zgbmv
+and ~20 µs the two band combinations ``c @ S``.
 """
 
 from __future__ import annotations
@@ -12,9 +29,11 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spl
+from scipy.linalg import blas, lapack
 
 from rotordesign.linalg import banded_lu
 from rotordesign.system import SecondOrderSystem
+from rotordesign.units import RPM
 
 DENSE_LIMIT = 60  # below this many DOFs a dense solve beats scipy's sparse LU overhead
 BAND_LIMIT = 1 / 8  # banded LU when the half-bandwidth is at most this fraction of the DOFs
@@ -22,6 +41,27 @@ BAND_LIMIT = 1 / 8  # banded LU when the half-bandwidth is at most this fraction
 
 def place(op: np.ndarray, a: slice, b: slice, Hh: np.ndarray) -> None:
     op[a, a], op[a, b], op[b, a], op[b, b] = Hh.real, Hh.imag, -Hh.imag, Hh.real
+
+
+class BandedLU:
+    """zgbtrf's LU of one D_h (``lu``, ``piv``, half-bandwidth ``band``); callable as
+    ``solve(rhs)`` like the dense and SuperLU solvers, so ``solver_h`` returns one kind of thing."""
+
+    __slots__ = ("lu", "piv", "band")
+
+    def __init__(self, lu: np.ndarray, piv: np.ndarray, band: int):
+        self.lu, self.piv, self.band = lu, piv, band
+
+    def solve(self, rhs: np.ndarray, trans: int = 0, overwrite: bool = False) -> np.ndarray:
+        """D⁻¹ rhs (``trans=1``: D⁻ᵀ rhs). ``overwrite`` lets zgbtrs reuse a complex
+        Fortran-ordered ``rhs`` in place (no copy)."""
+        b = self.band
+        x, info = lapack.zgbtrs(self.lu, b, b, rhs, self.piv, trans=trans, overwrite_b=overwrite)
+        if info != 0:  # only for an illegal argument: the LU itself was checked
+            raise np.linalg.LinAlgError(f"banded solve failed (zgbtrs info = {info})")
+        return x
+
+    __call__ = solve
 
 
 class LinearStructure:
@@ -35,6 +75,7 @@ class LinearStructure:
         mats = [sp.csc_matrix(m, dtype=float) for m in (system.K, system.M, system.C, system.G)]
         n = mats[0].shape[0]
         self.n, self.dense = n, n <= DENSE_LIMIT
+        self.band: int | None = None
         if self.dense:
             self.K, self.M, self.C, self.G = (m.toarray() for m in mats)
         else:
@@ -55,13 +96,54 @@ class LinearStructure:
             self.band = bandwidth if bandwidth <= BAND_LIMIT * n else None
             if self.band is not None:
                 self._band_index = (2 * bandwidth + rows - cols, cols)
+                self._store_bands(rows, cols)
         exc = system.excitation
         self.f = np.asarray(exc.f_cos, dtype=float) - 1j * np.asarray(exc.f_sin, dtype=float)
         self.power = exc.power
         self.f_static = None if exc.f_static is None else np.asarray(exc.f_static, dtype=float)
-        self._static = self.solver(self.K.astype(complex))  # D_0 = K: factor once
+        banded = self.band is not None
+        # D_0 = K: factor once
+        self._static = self._band_lu(0, 0.0) if banded else self.solver(self.K.astype(complex))
         self._last: dict[int, tuple[float, object]] = {}
         self._static_terms = None  # (H_0, U_0, 0, 0): B is fixed for a HarmonicBalance
+        self._placement: tuple | None = None  # see _placement_arrays; B is fixed, as above
+        self._outputs: np.ndarray | None = None  # see record_outputs
+        self._transfers: dict[tuple[int, float], tuple[np.ndarray, np.ndarray]] = {}
+
+    def _store_bands(self, rows: np.ndarray, cols: np.ndarray) -> None:
+        """Band storage of K, M, C, G (for D_h) and of M, C, G (for ∂D_h/∂Ω), each matrix stored
+        as (n, width) row-major, i.e. the transpose of the Fortran-ordered (width, n) array
+        LAPACK wants: a combination ``(c @ S).reshape(n, width).T`` needs no copy. Complex, so
+        the combination with complex coefficients needs no cast (measured 15 vs 27 µs)."""
+        n, b = self.n, self.band
+        data = np.stack([self.K, self.M, self.C, self.G])
+        S = np.zeros((4, n, 3 * b + 1), dtype=complex)  # zgbtrf: ab[2b + i − j, j] = A[i, j]
+        S[:, cols, 2 * b + rows - cols] = data
+        dS = np.zeros((3, n, 2 * b + 1), dtype=complex)  # zgbmv: a[b + i − j, j] = A[i, j]
+        dS[:, cols, b + rows - cols] = data[1:]
+        self._S, self._dS = S.reshape(4, -1), dS.reshape(3, -1)
+
+    def _band_lu(self, h: int, w: float) -> BandedLU:
+        """zgbtrf of D_h(Ω), built from the stored bands and factored in place."""
+        n, b = self.n, self.band
+        c = np.array([1.0, -((h * w) ** 2), 1j * h * w, 1j * h * w * w])
+        ab = (c @ self._S).reshape(n, 3 * b + 1).T  # Fortran-ordered (3b + 1, n): no copy
+        lu, piv, info = lapack.zgbtrf(ab, b, b, overwrite_ab=True)
+        if info != 0:
+            where = "the static stiffness K" if h == 0 else f"at {w * RPM:.6g} rpm, D_{h}(Ω)"
+            raise np.linalg.LinAlgError(
+                f"harmonic h = {h}: {where} is singular (zgbtrf info = {info}: a zero pivot, "
+                "e.g. an undamped mode at exactly this frequency or an unsupported rotor)"
+            )
+        return BandedLU(lu, piv, b)
+
+    def _placement_arrays(self, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Complex Bᵀ (C-ordered) and B (Fortran-ordered), kept for the last B seen."""
+        hit = self._placement
+        if hit is None or hit[0] is not B:
+            Bc = np.asarray(B, dtype=complex)
+            hit = self._placement = (B, np.ascontiguousarray(Bc.T), np.asfortranarray(Bc))
+        return hit[1:]
 
     def matrix(self, data: np.ndarray):
         if self.dense:
@@ -90,7 +172,7 @@ class LinearStructure:
         hit = self._last.get(h)
         if hit is not None and hit[0] == w:
             return hit[1]
-        solve = self.solver(self.dyn(h, w))
+        solve = self._band_lu(h, w) if self.band is not None else self.solver(self.dyn(h, w))
         self._last[h] = (w, solve)
         return solve
 
@@ -115,11 +197,26 @@ class LinearStructure:
             return self.f_static.astype(complex)
         return np.zeros(self.n, dtype=complex)
 
+    def record_outputs(self, P: np.ndarray | None) -> None:
+        """From now on keep Pᵀ D_h⁻¹ [B F_h] of every (h, Ω) solved, so that :meth:`recover` at
+        those speeds needs no factorisation (``None`` stops and forgets). Continuation solves at
+        every branch point anyway; the response there is then a product of small matrices."""
+        self._outputs = None if P is None else np.asarray(P, dtype=float)
+        self._transfers = {}
+
+    def _record(self, h: int, w: float, Y: np.ndarray, k: int) -> None:
+        if self._outputs is not None:
+            PY = self._outputs.T @ Y
+            PF = PY[:, k] if Y.shape[1] > k else np.zeros(PY.shape[0], dtype=complex)
+            self._transfers[h, w] = (PY[:, :k], PF)
+
     def harmonic(self, h: int, w: float, B: np.ndarray, derivative: bool):
         """H_h, U_ext,h and (if ``derivative``) their Ω-derivatives; h = 0 is Ω-free: cached."""
         if h == 0:
             if self._static_terms is None:
-                Y = self._static(np.column_stack([B.astype(complex), self.load(0, w)]))
+                Y = self._static_Y = self._static(
+                    np.column_stack([B.astype(complex), self.load(0, w)])
+                )
                 k = B.shape[1]
                 self._static_terms = (
                     B.T @ Y[:, :-1],
@@ -127,17 +224,51 @@ class LinearStructure:
                     np.zeros((k, k)),
                     np.zeros(k),
                 )
+            if self._outputs is not None and (0, 0.0) not in self._transfers:
+                self._record(0, 0.0, self._static_Y, B.shape[1])
             Hh, Uh, dH, dU = self._static_terms
             return (Hh, Uh, dH, dU) if derivative else (Hh, Uh, None, None)
+        if self.band is not None:
+            return self._harmonic_banded(h, w, B, derivative)
         solve = self.solver_h(h, w)
         F = self.load(h, w)
         Y = solve(np.column_stack([B.astype(complex), F]))
+        self._record(h, w, Y, B.shape[1])
         Hh, Uh = B.T @ Y[:, :-1], B.T @ Y[:, -1]
         if not derivative:
             return Hh, Uh, None, None
         Z = solve(self.product(self.ddyn(h, w), Y))
         dF_ratio = self.power / w if h == 1 and w != 0 else 0.0  # ∂F/∂Ω = (p/Ω) F
         return Hh, Uh, -B.T @ Z[:, :-1], dF_ratio * Uh - B.T @ Z[:, -1]
+
+    def _harmonic_banded(self, h: int, w: float, B: np.ndarray, derivative: bool):
+        """``harmonic`` for h ≥ 1 on the banded path: see the module docstring."""
+        fac = self.solver_h(h, w)
+        Bt, Bf = self._placement_arrays(B)
+        n, b, k = self.n, self.band, Bt.shape[0]
+        loaded = h == 1  # F_h = 0 for h ≥ 2: solve for B only
+        rhs = np.empty((n, k + loaded), dtype=complex, order="F")
+        rhs[:, :k] = Bf
+        if loaded:
+            rhs[:, k] = self.load(1, w)
+        Y = fac.solve(rhs, overwrite=True)  # D⁻¹ [B F]
+        self._record(h, w, Y, k)
+        BY = Bt @ Y
+        Hh, Uh = BY[:, :k], (BY[:, k] if loaded else np.zeros(k, dtype=complex))
+        if not derivative:
+            return Hh, Uh, None, None
+        # Bᵀ ∂(D⁻¹)/∂Ω [B F] = −Bᵀ D⁻¹ D' Y = −(D'ᵀ W)ᵀ Y with W = D⁻ᵀ B
+        W = fac.solve(Bf.copy(order="F"), trans=1, overwrite=True)
+        cd = np.array([-2 * h * h * w, 1j * h, 2j * h * w])  # D' = −2h²Ω M + ih (C + 2Ω G)
+        dband = (cd @ self._dS).reshape(n, 2 * b + 1).T
+        V = np.empty((n, k), dtype=complex, order="F")
+        for j in range(k):
+            V[:, j] = blas.zgbmv(n, n, b, b, 1.0, dband, W[:, j], trans=1)
+        P = V.T @ Y
+        if not loaded:
+            return Hh, Uh, -P[:, :k], np.zeros(k, dtype=complex)
+        dF_ratio = self.power / w if w != 0 else 0.0  # ∂F/∂Ω = (p/Ω) F
+        return Hh, Uh, -P[:, :k], dF_ratio * Uh - P[:, k]
 
     def design_derivative(self, h, w, B, dK, dM, dC, dG, df):
         solve = self.solver_h(h, w)
@@ -153,7 +284,15 @@ class LinearStructure:
         Z = solve(np.column_stack([dD @ Y, dFh]))
         return -B.T @ Z[:, : B.shape[1]], B.T @ (Z[:, -1] - Z[:, -2])
 
+    def transfer(self, h: int, w: float):
+        """The recorded (Pᵀ D_h⁻¹ B, Pᵀ D_h⁻¹ F_h) at (h, Ω), or None."""
+        return self._transfers.get((h, 0.0 if h == 0 else w))
+
     def recover(self, h: int, w: float, B: np.ndarray, Fnl_h: np.ndarray, P: np.ndarray):
+        """Pᵀ q_h with q_h = D_h⁻¹ (F_h + B F_nl,h): recorded transfers if any, else a solve."""
+        hit = self.transfer(h, w)
+        if hit is not None and P is self._outputs:
+            return hit[0] @ Fnl_h + hit[1]
         solve = self.solver_h(h, w)
         q = solve(self.load(h, w) + B @ Fnl_h)
         return P.T @ q

@@ -19,7 +19,10 @@ import numpy as np
 
 from rotordesign.hb.fourier import FourierBasis, aft_expression, basis_matrix
 from rotordesign.hb.receptance import LinearStructure, place
+from rotordesign.hb.sampled import Buffered, mapped
 from rotordesign.system import SecondOrderSystem
+
+_AFT_CACHE: dict[tuple, tuple] = {}  # see HarmonicBalance._aft_function
 
 
 class HarmonicBalance:
@@ -36,9 +39,14 @@ class HarmonicBalance:
         self.B = np.asarray(system.placement, dtype=float)
         self.params = np.concatenate([e.params for e in system.nonlinear] or [np.zeros(0)])
         self._lin = LinearStructure(system)
-        self._aft = _Buffered(self._build_aft(with_params=False)) if self.k else None
+        self._aft = Buffered(self._aft_function(with_params=False)) if self.k else None
         self._aft_p: ca.Function | None = None
+        self._aft_force: Buffered | None = None  # see nonlinear_forces
+        self._zeros_nn = np.zeros((self.n_unknowns, self.n_unknowns))
         self._measures: dict = {}
+        self._sampling: dict[int, np.ndarray] = {}  # n_samples → basis matrix of local_orbit
+        self._last_receptance: tuple | None = None  # (speed, with derivative, operators)
+        self._recorded_from = self._recorded = None  # see record_outputs
 
     # --- sizes and bookkeeping -------------------------------------------------------------------
     @property
@@ -74,25 +82,72 @@ class HarmonicBalance:
             self.basis, lambda U, V: self.force_samples(U, V, P), X, speed, self.k
         )
 
+    def _aft_function(self, with_params: bool) -> ca.Function:
+        """The AFT Function, shared by every HB of the same force laws, H and N (building it
+        costs ~15 ms; a parameter study or an optimiser makes one HB per design)."""
+        laws = tuple((e.law.function, e.params.size) for e in self.system.nonlinear)
+        key = (tuple((id(f), m) for f, m in laws), self.basis, with_params)
+        hit = _AFT_CACHE.get(key)
+        if hit is None or any(a is not b for (a, _), (b, _) in zip(hit[0], laws, strict=True)):
+            if len(_AFT_CACHE) > 32:
+                _AFT_CACHE.clear()
+            hit = _AFT_CACHE[key] = (laws, self._build_aft(with_params))
+        return hit[1]
+
     def _build_aft(self, with_params: bool) -> ca.Function:
-        X = ca.SX.sym("X", self.n_unknowns)
-        w = ca.SX.sym("speed")
-        P = ca.SX.sym("P", self.params.size)
+        """(X, Ω, P) → ∂F/∂P; or (X, Ω, P, H, U_ext, ∂H/∂Ω, ∂U_ext/∂Ω) → R, ∂R/∂X, ∂R/∂Ω and
+        F, ∂F/∂X, ∂F/∂Ω: one call per corrector iterate, no numpy products in between."""
+        n = self.n_unknowns
+        X, w, P = ca.SX.sym("X", n), ca.SX.sym("speed"), ca.SX.sym("P", self.params.size)
         F = self.aft_expression(X, w, P)
-        outs = [ca.jacobian(F, P)] if with_params else [F, ca.jacobian(F, X), ca.jacobian(F, w)]
-        return ca.Function("aft", [X, w, P], [ca.densify(o) for o in outs])
+        if with_params:
+            outs = [ca.jacobian(F, P)]
+        else:
+            Hop, dHop = ca.SX.sym("H", n, n), ca.SX.sym("dH", n, n)
+            U, dU = ca.SX.sym("U", n), ca.SX.sym("dU", n)
+            J, Jw = ca.jacobian(F, X), ca.jacobian(F, w)
+            R = X - ca.mtimes(Hop, F) - U
+            dR_dw = -ca.mtimes(dHop, F) - ca.mtimes(Hop, Jw) - dU
+            outs = [R, ca.DM.eye(n) - ca.mtimes(Hop, J), dR_dw, F, J, Jw]
+            return ca.Function("hb_residual", [X, w, P, Hop, U, dHop, dU],
+                               [ca.densify(o) for o in outs], {"cse": True})  # fmt: skip
+        # common-subexpression elimination: 13 % fewer instructions, 13 % faster per call
+        return ca.Function("aft", [X, w, P], [ca.densify(o) for o in outs], {"cse": True})
 
     def nonlinear_coefficients(self, x: np.ndarray, speed: float, params=None):
         """(F_nl, ∂F_nl/∂X, ∂F_nl/∂Ω) at coefficients ``x`` and speed [rad/s]."""
         if self.k == 0:
             return np.zeros(0), np.zeros((0, 0)), np.zeros(0)
         P = self.params if params is None else params
-        F, J, Jw = self._aft(x, speed, P)
+        n = self.n_unknowns
+        _, _, _, F, J, Jw = self._aft(
+            x, speed, P, self._zeros_nn, np.zeros(n), self._zeros_nn, np.zeros(n)
+        )
         return F.ravel(), J, Jw.ravel()
+
+    def nonlinear_forces(self, x: np.ndarray, speed: float) -> np.ndarray:
+        """F_nl at coefficients ``x`` only (no Jacobians: ~4× cheaper), for recovery."""
+        if self._aft_force is None:
+            X, w = ca.SX.sym("X", self.n_unknowns), ca.SX.sym("speed")
+            F = self.aft_expression(X, w, ca.DM(self.params))
+            self._aft_force = Buffered(ca.Function("aft_force", [X, w], [F]))
+        return self._aft_force(x, speed)[0].ravel()
 
     # --- the linear part: condensed receptances --------------------------------------------------
     def receptance(self, speed: float, derivative: bool = True):
-        """Real block operators (H_op, U_ext, dH_op/dΩ, dU_ext/dΩ) on the coefficient vector."""
+        """Real block operators (H_op, U_ext, dH_op/dΩ, dU_ext/dΩ) on the coefficient vector.
+
+        The last result is kept: Newton at fixed speed (and continuation's constant-speed
+        corrector) then factorises the linear structure once per speed, not once per iterate.
+        """
+        hit = self._last_receptance
+        if hit is not None and hit[0] == speed and (hit[1] or not derivative):
+            return hit[2]
+        out = self._receptance(speed, derivative)
+        self._last_receptance = (speed, derivative, out)
+        return out
+
+    def _receptance(self, speed: float, derivative: bool):
         nc, k = self.basis.n_coef, self.k
         Hop, dHop = np.zeros((nc * k, nc * k)), np.zeros((nc * k, nc * k))
         U, dU = np.zeros(nc * k), np.zeros(nc * k)
@@ -115,9 +170,11 @@ class HarmonicBalance:
     def residual(self, x: np.ndarray, speed: float, params=None):
         """R(x, Ω), ∂R/∂x, ∂R/∂Ω (displacement units)."""
         Hop, U, dHop, dU = self.receptance(speed)
-        F, J, Jw = self.nonlinear_coefficients(x, speed, params)
-        R = x - Hop @ F - U
-        return R, np.eye(x.size) - Hop @ J, -dHop @ F - Hop @ Jw - dU
+        if self.k == 0:
+            return x - U, np.eye(x.size), -dU
+        P = self.params if params is None else params
+        R, Jx, Jw = self._aft(x, speed, P, Hop, U, dHop, dU, n_out=3)
+        return R.ravel(), Jx, Jw.ravel()
 
     def linear_guess(self, speed: float) -> np.ndarray:
         """The response with the nonlinear forces switched off: X = U_ext(Ω)."""
@@ -159,7 +216,7 @@ class HarmonicBalance:
     def param_jacobian(self, x: np.ndarray, speed: float, params=None, Hop=None) -> np.ndarray:
         """∂R/∂P (n_x × n_params) w.r.t. the stacked force-law parameters (AD)."""
         if self._aft_p is None:
-            self._aft_p = self._build_aft(with_params=True)
+            self._aft_p = self._aft_function(with_params=True)
         P = self.params if params is None else params
         Hop = self.receptance(speed, derivative=False)[0] if Hop is None else Hop
         return -Hop @ np.asarray(self._aft_p(x, speed, P))
@@ -168,10 +225,9 @@ class HarmonicBalance:
         """R, ∂R/∂x, ∂R/∂Ω, ∂R/∂P[index] with the stacked parameter P[index] set to ``p``."""
         P = self.params.copy()
         P[index] = p
-        Hop, U, dHop, dU = self.receptance(speed)
-        F, J, Jw = self.nonlinear_coefficients(x, speed, P)
-        Jp = self.param_jacobian(x, speed, P, Hop)[:, index]
-        return x - Hop @ F - U, np.eye(x.size) - Hop @ J, -dHop @ F - Hop @ Jw - dU, Jp
+        R, Jx, Jw = self.residual(x, speed, P)
+        Jp = self.param_jacobian(x, speed, P, self.receptance(speed)[0])[:, index]
+        return R, Jx, Jw, Jp
 
     def with_parameter(self, element: str, name: str) -> ParameterView:
         """A two-parameter view (speed, one force-law parameter) for fold continuation."""
@@ -196,19 +252,50 @@ class HarmonicBalance:
         return out
 
     # --- recovery and post-processing ------------------------------------------------------------
+    def record_outputs(self, placement: np.ndarray | None) -> None:
+        """Keep, at every speed solved from now on, the transfer to ``placement`` (n × m), so
+        that :meth:`response` with this same array needs no further factorisation (``None``:
+        stop). ``frc`` records its output locations while it traces the branch."""
+        self._recorded_from = placement
+        self._recorded = None
+        if placement is not None:
+            self._recorded = np.asarray(placement, dtype=float).reshape(self.system.n_dof, -1)
+        self._lin.record_outputs(self._recorded)
+
     def response(self, x: np.ndarray, speed: float, placement: np.ndarray) -> np.ndarray:
         """Phasors (H+1 × m) of ``placementᵀ q`` of the full model: q_h = D_h⁻¹ (F_h + B F_nl,h)."""
-        P = np.asarray(placement, dtype=float).reshape(self.system.n_dof, -1)
-        F = self.nonlinear_coefficients(x, speed)[0] if self.k else np.zeros(0)
+        P = self._recorded if placement is self._recorded_from else None
+        if P is None:
+            P = np.asarray(placement, dtype=float).reshape(self.system.n_dof, -1)
+        F = self.nonlinear_forces(x, speed) if self.k else np.zeros(0)
         Fh = self.basis.phasors(F, self.k) if self.k else np.zeros((self.n_harmonics + 1, 0))
         return np.stack(
             [self._lin.recover(h, speed, self.B, Fh[h], P) for h in range(self.n_harmonics + 1)]
         )
 
+    def responses(self, X: np.ndarray, speeds: np.ndarray, placement: np.ndarray) -> np.ndarray:
+        """:meth:`response` of many points (p × H+1 × m); one batched product where the
+        transfers were recorded (see :meth:`record_outputs`), a solve per point elsewhere."""
+        lin, nc, k = self._lin, self.basis.n_coef, self.k
+        hits = [[lin.transfer(h, w) for h in range(self.n_harmonics + 1)] for w in speeds]
+        if placement is not self._recorded_from or not k or any(None in t for t in hits):
+            return np.stack(
+                [self.response(x, w, placement) for x, w in zip(X, speeds, strict=True)]
+            )
+        F = np.array([self.nonlinear_forces(x, w) for x, w in zip(X, speeds, strict=True)])
+        c = F.reshape(len(F), nc, k)
+        Fh = np.concatenate([c[:, :1], c[:, 1::2] - 1j * c[:, 2::2]], axis=1)  # phasors
+        TB = np.array([[t[0] for t in row] for row in hits])  # (p, H+1, m, k)
+        TF = np.array([[t[1] for t in row] for row in hits])  # (p, H+1, m)
+        return np.einsum("phmk,phk->phm", TB, Fh) + TF
+
     def local_orbit(self, x: np.ndarray, n_samples: int = 256):
         """Local coordinates u(τ) of every element over one period, (n_samples × k_total)."""
-        tau = 2 * np.pi * np.arange(n_samples) / n_samples
-        return basis_matrix(self.n_harmonics, tau) @ x.reshape(self.basis.n_coef, self.k)
+        E = self._sampling.get(n_samples)
+        if E is None:
+            tau = 2 * np.pi * np.arange(n_samples) / n_samples
+            E = self._sampling[n_samples] = basis_matrix(self.n_harmonics, tau)
+        return E @ x.reshape(self.basis.n_coef, self.k)
 
     def max_measures(self, x: np.ndarray, n_samples: int = 256) -> dict[str, float]:
         """Largest validity measure (e.g. ε) over one period, per element that has one."""
@@ -216,10 +303,11 @@ class HarmonicBalance:
         for e, sl in zip(self.system.nonlinear, self.system.local_slices(), strict=True):
             if e.law.measure is not None:
                 key = (e.name, n_samples)
-                if key not in self._measures:  # building a mapped Function costs ~1 ms
-                    self._measures[key] = _Buffered(e.law.measure.map(n_samples))
-                P = np.tile(e.params[:, None], (1, n_samples))  # mapped inputs are repeated
-                vals = self._measures[key](u[:, sl].T, P)[0]
+                if key not in self._measures:
+                    self._measures[key] = Buffered(mapped(e.law.measure, n_samples))
+                if (key, "P") not in self._measures:  # mapped inputs are repeated
+                    self._measures[key, "P"] = np.tile(e.params[:, None], (1, n_samples))
+                vals = self._measures[key](u[:, sl].T, self._measures[key, "P"])[0]
                 out[e.name] = float(np.max(vals))
         return out
 
@@ -234,49 +322,32 @@ class ParameterView:
         return self.hb.residual2(x, speed, p, self.index)
 
 
-class _Buffered:
-    """A CasADi Function called through its buffer API (~5 µs instead of ~50–150 µs per call).
-
-    Outputs are fresh numpy copies (dense, column-major reshaped), so callers may keep them.
-    """
-
-    def __init__(self, f: ca.Function):
-        self.f = f
-        self.args = [np.zeros(f.nnz_in(i)) for i in range(f.n_in())]
-        self.res = [np.zeros(f.nnz_out(i)) for i in range(f.n_out())]
-        self.shapes = [(f.size1_out(i), f.size2_out(i)) for i in range(f.n_out())]
-        self.buf, self.trigger = f.buffer()
-        for i, a in enumerate(self.args):
-            self.buf.set_arg(i, memoryview(a))
-        for i, r in enumerate(self.res):
-            self.buf.set_res(i, memoryview(r))
-
-    def __call__(self, *args):
-        for a, v in zip(self.args, args, strict=True):
-            a[:] = np.ravel(v, order="F")  # CasADi is column-major
-        self.trigger()
-        return [r.reshape(s, order="F").copy() for r, s in zip(self.res, self.shapes, strict=True)]
-
-
 def orbit_amplitude(phasors: np.ndarray, n_samples: int = 128) -> float:
     """Shared amplitude definition: max over one period of the orbit radius √(v² + w²).
 
-    Sampled, then the best sample refined by Newton on d(r²)/dτ = 0 (exact to round-off).
+    ``phasors`` (H+1 × m): the m directions of one location (2 for a rotor node). Sampled, then
+    the best sample refined by Newton on d(r²)/dτ = 0 (exact to round-off).
     """
-    P = np.asarray(phasors)
-    h = np.arange(P.shape[0])
+    return float(orbit_amplitudes(np.asarray(phasors)[None], n_samples)[0])
+
+
+def orbit_amplitudes(phasors: np.ndarray, n_samples: int = 128) -> np.ndarray:
+    """:func:`orbit_amplitude` of a batch (p × H+1 × m) of phasor sets at once, (p,)."""
+    P = np.ascontiguousarray(phasors)  # strided complex matmuls take numpy's slow path
+    h = np.arange(P.shape[1])
     tau = 2 * np.pi * np.arange(n_samples) / n_samples
 
-    def derivs(t):
-        e = np.exp(1j * h * t)
-        s, s1, s2 = (e @ P).real, ((1j * h * e) @ P).real, ((-(h**2) * e) @ P).real
-        return (s**2).sum(), 2 * (s * s1).sum(), 2 * (s1**2 + s * s2).sum()
+    def derivs(t):  # r², d(r²)/dτ, d²(r²)/dτ² at τ = t (p,)
+        e = np.exp(1j * h * t[:, None])[:, None, :]  # (p, 1, H+1)
+        s, s1, s2 = ((c @ P)[:, 0, :].real for c in (e, 1j * h * e, -(h**2) * e))
+        return (s**2).sum(1), 2 * (s * s1).sum(1), 2 * (s1**2 + s * s2).sum(1)
 
-    r2 = ((np.exp(1j * np.outer(tau, h)) @ P).real ** 2).sum(axis=1)
-    t, best = tau[np.argmax(r2)], r2.max()
+    r2 = (np.tensordot(P, np.exp(1j * np.outer(tau, h)), ([1], [1])).real ** 2).sum(axis=1)
+    t, best = tau[np.argmax(r2, axis=1)], r2.max(axis=1)
     for _ in range(8):
         f, f1, f2 = derivs(t)
-        if f2 >= 0 or abs(f1) <= 1e-15 * max(f, 1e-300):
+        step = (f2 < 0) & (np.abs(f1) > 1e-15 * np.maximum(f, 1e-300))  # a maximum, not there yet
+        if not step.any():
             break
-        t = t - f1 / f2
-    return float(np.sqrt(max(derivs(t)[0], best)))
+        t = np.where(step, t - f1 / np.where(step, f2, 1.0), t)
+    return np.sqrt(np.maximum(derivs(t)[0], best))
