@@ -175,3 +175,36 @@ def test_adaptive_stability_labels_match_a_fine_floquet_reference_next_to_the_fo
         x, w = res.states[i], res.speeds[i]
         ref = st.is_stable(st.floquet_multipliers(model, x, w, 256))
         assert st.stable_point(model, x, w) == ref, f"point {i} at {w * RPM:.2f} rpm"
+
+
+def test_weak_film_branch_stays_connected_and_matches_keller_continuation():
+    """Regression (SFD at support 3, C = 1e-5 m, μ/1000, ε up to 0.97): a Hermite prediction
+    past a sharp bend once made the corrector land on the small-orbit branch 540 rpm back. The
+    reference is Keller's corrector everywhere (``fix_lam_above`` > 1): same two folds to 1e-3
+    rpm, and no step jumps (consecutive points within 200 rpm and 0.5 µm)."""
+    from rotordesign.model.assembly import assemble, rotor_system
+    from rotordesign.model.yaml_io import load_model
+
+    sfd = {"mu": 2.976e-5, "R": 0.025, "L": 0.003, "C": 1e-5}
+    model = load_model(PAPER, {"supports.support3.sfd": sfd})
+    rotor = assemble(model)
+    system = rotor_system(model, rotor)
+    loc = {"support3": rotor.support_placement("support3")}
+    rng = (2000 / RPM, 5000 / RPM)
+    runs = [
+        frc(
+            system,
+            rng,
+            loc,
+            1,
+            settings=Settings(fix_lam_above=a),
+            stability="none",
+            eps_limit=0.995,
+        )
+        for a in (Settings().fix_lam_above, 2.0)
+    ]
+    folds = [[f.speed * RPM for f in r.folds] for r in runs]
+    assert len(folds[0]) == 2 and np.allclose(folds[0], folds[1], atol=1e-3)
+    for r in runs:
+        assert np.abs(np.diff(r.speeds * RPM)).max() < 200
+        assert np.abs(np.diff(r.amplitude("support3"))).max() < 0.5e-6

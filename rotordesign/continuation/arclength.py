@@ -6,8 +6,10 @@ turning (|t_λ| ≥ ``Settings.fix_lam_above``), since a problem whose λ-depend
 (HB: one factorisation of the linear structure per speed) then evaluates it once per step, else
 the one normal to the tangent (Keller's pseudo-arclength). Both give exact branch points. A
 constant-λ corrector that fails, or lands farther than ``fix_lam_reach`` × step from the predicted
-point (it might have reached another branch at that λ), is redone on the tangent hyperplane. Folds
-are detected by the sign of t_λ and refined on tangent hyperplanes.
+point (it might have reached another branch at that λ), is redone on the tangent hyperplane; a
+point farther than ``reach`` × step from the prediction on that plane is refused too and the step
+shrunk (Newton that travels far may have converged on another branch). Folds are detected by the
+sign of t_λ and refined on tangent hyperplanes.
 
 Knows a residual protocol only (:class:`Problem`), not harmonic balance. Works in scaled variables
 y = (x / x_scale, λ / λ_scale) with residual R / r_scale, so that amplitudes of 1e-5 m and speeds of
@@ -55,6 +57,7 @@ class Settings:
     max_dlam: float = np.inf  # largest λ increment per step, scaled (λ range = 1)
     fix_lam_above: float = 0.05  # |t_λ| from which the corrector holds λ (> 1: always Keller's)
     fix_lam_reach: float = 0.25  # ... if it lands within this × step of the predicted point
+    reach: float = 0.5  # any corrected point farther than this × step from the prediction: reject
 
 
 @dataclass(frozen=True)
@@ -224,6 +227,8 @@ def trace(
                 out = None  # far along λ = const: maybe another branch; take Keller's plane
         if out is None:
             out = S.correct(y_pred, t, settings)
+            if out is not None and np.linalg.norm(out[0] - y_pred) > settings.reach * h:
+                out = None  # Newton travelled far on the plane: maybe another branch; shrink
         if out is not None:
             y_new, J_new, it = out
             t_new = S.tangent(J_new, t)
