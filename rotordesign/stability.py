@@ -248,14 +248,14 @@ def _linearisation(hb: HarmonicBalance, x: np.ndarray, speed: float, tau: np.nda
 def stable_point(
     hb: HarmonicBalance, x: np.ndarray, speed: float, tol: float = 1e-6, n_max: int = 256
 ) -> bool:
-    """Stability label with the step count doubled (from 16) until the label is certain.
+    """Stability label with the step count doubled (from 8) until the label is certain.
 
     The extrapolated spectral radius ρ_R is trusted once its distance from 1 + tol exceeds
     |ρ_R − ρ_2N|, the change that extrapolation made, which bounds the extrapolated error with a
-    wide margin (that error is ~16× smaller than the plain one). Away from bifurcations 16 and 32
+    wide margin (that error is ~16× smaller than the plain one). Away from bifurcations 8 and 16
     steps decide; next to a fold (ρ − 1 ~ 1e-4) it refines to 128 or 256 steps.
     """
-    n = 16
+    n = 8
     while True:
         phi_n, phi_2n = monodromy_pair(hb, x, speed, n)
         mu_r = np.linalg.eigvals((4 * phi_2n - phi_n) / 3)
