@@ -166,3 +166,17 @@ def test_stability_labels_against_newmark():
         else:
             assert abs(a_nm / amp - 1) > 0.1
             assert min(abs(a_nm / a - 1) for a in stable_amps) < 5e-2
+
+
+def test_aft_sampling_check_warns_only_when_the_cubic_aliases():
+    """Alias-free sampling of a cubic term with H harmonics needs N ≥ 4H + 1 (theory): at H = 3
+    the default N = 32 and N = 13 give a sampling error at round-off and no warning; N = 7 aliases
+    the 9th harmonic of u³ onto the retained ones, so doubling N changes the residual and frc
+    warns, naming n_time."""
+    system = duffing(k3_value=5.0)  # a strong cubic, so the higher harmonics matter
+    for n_time, aliased in ((None, False), (13, False), (7, True)):
+        res = frc(system, (0.5, 2.0), {"mass": np.eye(1)}, 3, n_time, stability="none")
+        assert (res.sampling_error > 1e-4) == aliased, (n_time, res.sampling_error)
+        assert bool(res.warnings) == aliased and all("n_time" in w for w in res.warnings)
+        if not aliased:
+            assert res.sampling_error < 1e-12

@@ -92,6 +92,8 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
     summary["peaks_vs_linear"] = [c.as_dict() for c in changes]
     summary["time_s"] = time.perf_counter() - start
     ctx.progress(f"hb: {len(result.speeds)} points, {len(result.folds)} folds, {result.message}")
+    for warning in result.warnings:
+        ctx.progress(f"hb: WARNING {warning}")
     return summary
 
 
@@ -165,6 +167,8 @@ def summarise(result: FRC) -> dict:
         "status": result.status,
         "message": result.message,
         "complete": result.status == Status.COMPLETED.name,
+        "aft_sampling_error": result.sampling_error,  # relative to the amplitude scale
+        "warnings": list(result.warnings),
         "speed_range_traced_rpm": [float(x * RPM) for x in (min(speeds), max(speeds))],
         "n_points": int(len(result.speeds)),
         "folds": [

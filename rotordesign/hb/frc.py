@@ -14,6 +14,8 @@ from rotordesign.hb.residual import HarmonicBalance, orbit_amplitude, orbit_ampl
 from rotordesign.system import SecondOrderSystem
 from rotordesign.units import RPM
 
+SAMPLING_WARN = 1e-4  # relative AFT aliasing error above which frc warns (0.01 % of the scale)
+
 
 @dataclass(frozen=True)
 class FoldPoint:
@@ -40,6 +42,8 @@ class FRC:
     message: str
     x_scale: float = 1.0  # the scaling continuation used for the HB unknowns [m]
     stability_evaluated: bool = True  # False: ``stability="none"``, ``stable`` means nothing
+    sampling_error: float = 0.0  # AFT aliasing at the largest-ε (or -amplitude) point, / x_scale
+    warnings: tuple[str, ...] = ()
 
     def amplitude(self, location: str) -> np.ndarray:
         return self.amplitudes[:, self.locations.index(location)]
@@ -140,9 +144,19 @@ def frc(
         for f in branch.folds
         for kind, landing in [_jump(branch.lam, primary, stable, f.index)]
     )
+    # the AFT's aliasing error where it is largest: at the largest ε (else the largest orbit)
+    i = int(np.argmax(eps.max(axis=1) if eps.size else primary)) if n else 0
+    sampling = hb.sampling_error(branch.x[i], branch.lam[i]) / x_scale if n else 0.0
+    warnings = ()
+    if sampling > SAMPLING_WARN:
+        warnings = (
+            f"AFT sampling: doubling n_time = {hb.basis.n_time} changes the residual by "
+            f"{sampling:.2g} × the amplitude scale at {branch.lam[i] * RPM:.1f} rpm; raise n_time",
+        )
     return FRC(
         branch.lam, branch.x, names, amps, eps_names, eps, stable, folds,
         hb.n_harmonics, branch.status.name, branch.message, x_scale, stability != "none",
+        sampling, warnings,
     )  # fmt: skip
 
 

@@ -133,6 +133,28 @@ class HarmonicBalance:
             self._aft_force = Buffered(ca.Function("aft_force", [X, w], [F]))
         return self._aft_force(x, speed)[0].ravel()
 
+    def sampling_error(self, x: np.ndarray, speed: float, factor: int = 2) -> float:
+        """Largest residual change [m] if the AFT sampled ``factor`` × as densely: the aliasing
+        error of the solution ``x`` (0 to round-off for polynomial laws with N ≥ (deg+1)H + 1;
+        grows for the SFD film as ε → 1, where n_time should be raised)."""
+        if self.k == 0:
+            return 0.0
+        dense = FourierBasis(self.n_harmonics, factor * self.basis.n_time)
+        laws = tuple((e.law.function, e.params.size) for e in self.system.nonlinear)
+        key = (tuple((id(f), m) for f, m in laws), dense, "forces")
+        hit = _AFT_CACHE.get(key)
+        if hit is None or any(a is not b for (a, _), (b, _) in zip(hit[0], laws, strict=True)):
+            X, w, P = (
+                ca.SX.sym("X", self.n_unknowns),
+                ca.SX.sym("w"),
+                ca.SX.sym("P", self.params.size),
+            )
+            F = aft_expression(dense, lambda U, V: self.force_samples(U, V, P), X, w, self.k)
+            hit = _AFT_CACHE[key] = (laws, Buffered(ca.Function("aft_dense", [X, w, P], [F])))
+        Hop = self.receptance(speed, derivative=False)[0]
+        F_dense = hit[1](x, speed, self.params)[0].ravel()
+        return float(np.max(np.abs(Hop @ (F_dense - self.nonlinear_forces(x, speed)))))
+
     # --- the linear part: condensed receptances --------------------------------------------------
     def receptance(self, speed: float, derivative: bool = True):
         """Real block operators (H_op, U_ext, dH_op/dΩ, dU_ext/dΩ) on the coefficient vector.
