@@ -17,11 +17,19 @@ continuation, so it calls LAPACK/BLAS directly and does nothing per call that ca
   W = D⁻ᵀ B (a transposed solve with the same LU, k right-hand sides): k band products (zgbmv)
   instead of a sparse product and a second solve with k + 1 right-hand sides.
 * F_h = 0 for h ≥ 2 (the load is synchronous), so those harmonics solve for B only.
+* An isotropic rotor (labelled DOFs, planes (v, tz) and (w, ty) alike, coupled only by G) splits
+  exactly into two half-size systems (A ∓ iΓ1) y± = b1 ± i S b2, see :mod:`rotordesign.hb.planes`.
+  They are factored as one block-diagonal band matrix of half-bandwidth 3 instead of 7
+  (:class:`SplitBandedLU`, which solves full-size right-hand sides wherever a :class:`BandedLU`
+  would), and ``harmonic`` works in the plane basis, B, F and the recorded outputs transformed
+  once (:meth:`LinearStructure._harmonic_planes`): per call the LU is ~25 instead of ~45 µs, the
+  zgbtrs ~15 instead of ~25 µs; a basis change per solve (~20 µs) would eat that.
 
 All of it is exact (identities, no approximation): it agrees with a dense solve to round-off.
 Measured on the paper rotor, 1 thread, shared 2-core VM: ``harmonic(1, Ω, B, True)`` 150–210 µs
 → 113–131 µs (min over repeats; medians 300 → 200 µs), of which ~70 µs is zgbtrf + zgbtrs + zgbmv
 and ~20 µs the two band combinations ``c @ S``.
+With the plane split: 121–130 → 87–93 µs (min of 4000 calls; medians 230 → 160–166 µs).
 """
 
 from __future__ import annotations
@@ -31,6 +39,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spl
 from scipy.linalg import blas, lapack
 
+from rotordesign.hb.planes import PlaneSplit, split_entries
 from rotordesign.linalg import banded_lu
 from rotordesign.system import SecondOrderSystem
 from rotordesign.units import RPM
@@ -64,6 +73,31 @@ class BandedLU:
     __call__ = solve
 
 
+class SplitBandedLU:
+    """D_h of an isotropic rotor through its two half systems (:mod:`rotordesign.hb.planes`):
+    ``lu`` is the LU of the block-diagonal band matrix L = diag(A − iΓ1, A + iΓ1) (n DOFs, the
+    halves' half-bandwidth), one zgbtrf and one zgbtrs per solve rather than two each (a LAPACK
+    band call costs per column, whatever the bandwidth). ``solve`` takes and returns full-size
+    right-hand sides like :meth:`BandedLU.solve`: D⁻¹ = Πᵀ V L⁻¹ U Π, D⁻ᵀ = Πᵀ Uᵀ L⁻ᵀ Vᵀ Π."""
+
+    __slots__ = ("lu", "split")
+
+    def __init__(self, lu: BandedLU, split: PlaneSplit):
+        self.lu, self.split = lu, split
+
+    def solve(self, rhs: np.ndarray, trans: int = 0, overwrite: bool = False) -> np.ndarray:
+        """D⁻¹ rhs (``trans=1``: D⁻ᵀ rhs). The stacked right-hand side is a fresh array, so
+        ``overwrite`` is accepted for the interface only."""
+        sp_, b = self.split, rhs.reshape(rhs.shape[0], -1)
+        if trans == 0:
+            x = sp_.out(self.lu.solve(sp_.into(b), overwrite=True))
+        else:
+            x = sp_.out_t(self.lu.solve(sp_.into_t(b), trans=1, overwrite=True))
+        return x[:, 0] if rhs.ndim == 1 else x
+
+    __call__ = solve
+
+
 class LinearStructure:
     """K, M, C, G on one sparsity pattern, so D_h(Ω) is formed by adding data arrays.
 
@@ -76,6 +110,8 @@ class LinearStructure:
         n = mats[0].shape[0]
         self.n, self.dense = n, n <= DENSE_LIMIT
         self.band: int | None = None
+        self.split: PlaneSplit | None = None  # the two-plane split, on the banded path only
+        self.half_band: int | None = None  # its halves' half-bandwidth
         if self.dense:
             self.K, self.M, self.C, self.G = (m.toarray() for m in mats)
         else:
@@ -97,9 +133,17 @@ class LinearStructure:
             if self.band is not None:
                 self._band_index = (2 * bandwidth + rows - cols, cols)
                 self._store_bands(rows, cols)
+                data = (self.K, self.M, self.C, self.G)
+                self.split = split_entries([(rows, cols, d) for d in data], system.dof_labels, n)
+                if self.split is not None:
+                    self._store_half_bands(rows, cols)
+                    if self.half_band >= bandwidth:  # e.g. DOFs not node-major: nothing gained
+                        self.split = self.half_band = None
         exc = system.excitation
         self.f = np.asarray(exc.f_cos, dtype=float) - 1j * np.asarray(exc.f_sin, dtype=float)
         self.power = exc.power
+        if self.split is not None:  # F_1 / Ω^p in the plane basis: U Π f
+            self._f_planes = self.split.into(self.f[:, None])[:, 0]
         self.f_static = None if exc.f_static is None else np.asarray(exc.f_static, dtype=float)
         banded = self.band is not None
         # D_0 = K: factor once
@@ -107,7 +151,9 @@ class LinearStructure:
         self._last: dict[int, tuple[float, object]] = {}
         self._static_terms = None  # (H_0, U_0, 0, 0): B is fixed for a HarmonicBalance
         self._placement: tuple | None = None  # see _placement_arrays; B is fixed, as above
+        self._plane_placement: tuple | None = None  # see _harmonic_planes; likewise
         self._outputs: np.ndarray | None = None  # see record_outputs
+        self._outputs_planes: np.ndarray | None = None  # likewise, in the plane basis
         self._transfers: dict[tuple[int, float], tuple[np.ndarray, np.ndarray]] = {}
 
     def _store_bands(self, rows: np.ndarray, cols: np.ndarray) -> None:
@@ -123,11 +169,49 @@ class LinearStructure:
         dS[:, cols, b + rows - cols] = data[1:]
         self._S, self._dS = S.reshape(4, -1), dS.reshape(3, -1)
 
-    def _band_lu(self, h: int, w: float) -> BandedLU:
-        """zgbtrf of D_h(Ω), built from the stored bands and factored in place."""
+    def _store_half_bands(self, rows: np.ndarray, cols: np.ndarray) -> None:
+        """Band storage (as in :meth:`_store_bands`) of the half system's K1, M1, C1 and of the
+        coupling G12 S, all in plane-1 indexing, and their common half-bandwidth."""
+        p1, p2, sign = self.split.p1, self.split.p2, self.split.sign
+        m = p1.size
+        pos, plane = np.empty(self.n, dtype=int), np.zeros(self.n, dtype=int)
+        pos[p1], pos[p2], plane[p2] = np.arange(m), np.arange(m), 1
+        i, j = pos[rows], pos[cols]
+        in1 = (plane[rows] == 0) & (plane[cols] == 0)  # K1, M1, C1
+        g12 = (plane[rows] == 0) & (plane[cols] == 1)  # G12 (S on the columns)
+        b = self.half_band = int(np.abs(i - j)[in1 | g12].max())
+        S = np.zeros((4, m, 3 * b + 1), dtype=complex)  # zgbtrf layout
+        S[:3, j[in1], 2 * b + i[in1] - j[in1]] = [self.K[in1], self.M[in1], self.C[in1]]
+        S[3, j[g12], 2 * b + i[g12] - j[g12]] = self.G[g12] * sign[j[g12]]
+        dS = np.ascontiguousarray(S[1:, :, b : 3 * b + 1])  # zgbmv layout of M1, C1, G12 S
+        self._S_half, self._dS_half = S.reshape(4, -1), dS.reshape(3, -1)
+
+    def _band_lu(self, h: int, w: float) -> BandedLU | SplitBandedLU:
+        """zgbtrf of D_h(Ω) (or of its two half systems), built from the stored bands."""
+        if self.split is not None:
+            return self._split_lu(h, w)
         n, b = self.n, self.band
         c = np.array([1.0, -((h * w) ** 2), 1j * h * w, 1j * h * w * w])
         ab = (c @ self._S).reshape(n, 3 * b + 1).T  # Fortran-ordered (3b + 1, n): no copy
+        return self._factor(ab, b, h, w)
+
+    def _split_lu(self, h: int, w: float) -> SplitBandedLU:
+        """The LU of diag(A − iΓ1, A + iΓ1), A ∓ iΓ1 = K1 − (hΩ)² M1 + i hΩ C1 ± hΩ² G12 S: the two
+        halves' band storages side by side are the block-diagonal matrix's (entries outside a
+        half are zero, so zgbtrf neither pivots nor fills across the blocks: two LUs in one)."""
+        m, b = self.split.p1.size, self.half_band
+        c = np.array([1.0, -((h * w) ** 2), 1j * h * w, h * w * w])  # −i · i hΩ² for A − iΓ1
+        ab = np.empty((2, m * (3 * b + 1)), dtype=complex)
+        # one vector-matrix product per half: a (2, 4) @ S matrix product instead was measured
+        # to slow the zgbtrf after it ~3× (60 vs 20 µs), though it costs itself only ~9 µs
+        np.dot(c, self._S_half, out=ab[0])
+        c[3] = -c[3]
+        np.dot(c, self._S_half, out=ab[1])
+        return SplitBandedLU(self._factor(ab.reshape(2 * m, 3 * b + 1).T, b, h, w), self.split)
+
+    @staticmethod
+    def _factor(ab: np.ndarray, b: int, h: int, w: float) -> BandedLU:
+        """zgbtrf in place of a Fortran-ordered band storage (3b + 1, ·)."""
         lu, piv, info = lapack.zgbtrf(ab, b, b, overwrite_ab=True)
         if info != 0:
             where = "the static stiffness K" if h == 0 else f"at {w * RPM:.6g} rpm, D_{h}(Ω)"
@@ -203,10 +287,15 @@ class LinearStructure:
         every branch point anyway; the response there is then a product of small matrices."""
         self._outputs = None if P is None else np.asarray(P, dtype=float)
         self._transfers = {}
+        # Pᵀ Πᵀ V: Pᵀ D⁻¹ [B F] = (Pᵀ Πᵀ V) L⁻¹ U Π [B F] in _harmonic_planes
+        self._outputs_planes = (
+            None if P is None or self.split is None else self.split.into_t(self._outputs).T
+        )
 
-    def _record(self, h: int, w: float, Y: np.ndarray, k: int) -> None:
+    def _record(self, h: int, w: float, Y: np.ndarray, k: int, PT: np.ndarray | None = None):
+        """Keep Pᵀ Y (``PT`` replaces Pᵀ when Y is in the plane basis)."""
         if self._outputs is not None:
-            PY = self._outputs.T @ Y
+            PY = (self._outputs.T if PT is None else PT) @ Y
             PF = PY[:, k] if Y.shape[1] > k else np.zeros(PY.shape[0], dtype=complex)
             self._transfers[h, w] = (PY[:, :k], PF)
 
@@ -243,6 +332,8 @@ class LinearStructure:
 
     def _harmonic_banded(self, h: int, w: float, B: np.ndarray, derivative: bool):
         """``harmonic`` for h ≥ 1 on the banded path: see the module docstring."""
+        if self.split is not None:
+            return self._harmonic_planes(h, w, B, derivative)
         fac = self.solver_h(h, w)
         Bt, Bf = self._placement_arrays(B)
         n, b, k = self.n, self.band, Bt.shape[0]
@@ -261,6 +352,52 @@ class LinearStructure:
         W = fac.solve(Bf.copy(order="F"), trans=1, overwrite=True)
         cd = np.array([-2 * h * h * w, 1j * h, 2j * h * w])  # D' = −2h²Ω M + ih (C + 2Ω G)
         dband = (cd @ self._dS).reshape(n, 2 * b + 1).T
+        V = np.empty((n, k), dtype=complex, order="F")
+        for j in range(k):
+            V[:, j] = blas.zgbmv(n, n, b, b, 1.0, dband, W[:, j], trans=1)
+        P = V.T @ Y
+        if not loaded:
+            return Hh, Uh, -P[:, :k], np.zeros(k, dtype=complex)
+        dF_ratio = self.power / w if w != 0 else 0.0  # ∂F/∂Ω = (p/Ω) F
+        return Hh, Uh, -P[:, :k], dF_ratio * Uh - P[:, k]
+
+    def _harmonic_planes(self, h: int, w: float, B: np.ndarray, derivative: bool):
+        """``_harmonic_banded`` in the plane basis of :mod:`rotordesign.hb.planes`: with
+        D⁻¹ = Πᵀ V L⁻¹ U Π, L = diag(A − iΓ1, A + iΓ1), Bᵀ D⁻¹ [B F] = (Bᵀ Πᵀ V) L⁻¹ (U Π [B F]),
+        and U Π B, Bᵀ Πᵀ V, U Π f are fixed: no basis change per call (each would cost more than
+        the half-bandwidth 3 instead of 7 saves in zgbtrs). ∂D/∂Ω has the same two-plane form, so
+        U Π D' Πᵀ V = L' = diag(A' − iΓ', A' + iΓ'), block-diagonal with the same band, and
+        Bᵀ ∂(D⁻¹)/∂Ω [B F] = −(L'ᵀ W)ᵀ Y with Y = L⁻¹ U Π [B F], W = L⁻ᵀ (Bᵀ Πᵀ V)ᵀ."""
+        lu = self.solver_h(h, w).lu
+        split, n, b = self.split, self.n, self.half_band
+        hit = self._plane_placement
+        if hit is None or hit[0] is not B:
+            VB = split.into_t(np.asarray(B, dtype=float))  # (Bᵀ Πᵀ V)ᵀ = Vᵀ Π B
+            hit = self._plane_placement = (B, split.into(B), np.ascontiguousarray(VB.T), VB)
+        _, UB, BV, VB = hit
+        k = UB.shape[1]
+        loaded = h == 1  # F_h = 0 for h ≥ 2: solve for B only
+        rhs = np.empty((n, k + loaded), dtype=complex, order="F")
+        rhs[:, :k] = UB
+        if loaded:
+            rhs[:, k] = w**self.power * self._f_planes
+        Y = lu.solve(rhs, overwrite=True)  # L⁻¹ U Π [B F]
+        # both solves before any matrix product: a zgemm (BV @ Y) just before this half-band
+        # zgbtrs was measured to slow it ~6× (130 vs 20 µs; a CPU-state effect, not the data)
+        W = lu.solve(VB.copy(order="F"), trans=1, overwrite=True) if derivative else None
+        self._record(h, w, Y, k, self._outputs_planes)
+        BY = BV @ Y
+        Hh, Uh = BY[:, :k], (BY[:, k] if loaded else np.zeros(k, dtype=complex))
+        if not derivative:
+            return Hh, Uh, None, None
+        # L' = diag(−2h²Ω M1 + ih C1 ± 2hΩ G12 S), in zgbmv layout, the halves side by side
+        m = split.p1.size
+        cd = np.array([-2 * h * h * w, 1j * h, 2 * h * w])
+        dband = np.empty((2, m * (2 * b + 1)), dtype=complex)
+        np.dot(cd, self._dS_half, out=dband[0])
+        cd[2] = -cd[2]
+        np.dot(cd, self._dS_half, out=dband[1])
+        dband = dband.reshape(n, 2 * b + 1).T
         V = np.empty((n, k), dtype=complex, order="F")
         for j in range(k):
             V[:, j] = blas.zgbmv(n, n, b, b, 1.0, dband, W[:, j], trans=1)
