@@ -45,6 +45,7 @@ def main() -> None:
     ap.add_argument("--every", type=int, default=1)
     ap.add_argument("--no-newmark", action="store_true")
     ap.add_argument("--repeat", type=int, default=5, help="HB runs; the median is reported")
+    ap.add_argument("--newmark-jit", action="store_true", help="Newmark with C-compiled kernels")
     a = ap.parse_args()
     sfd = {"mu": 0.02976, "R": 0.025, "L": 0.005, "C": a.C}
     model = load_model(a.model, {"supports.support1.sfd": sfd})
@@ -87,11 +88,17 @@ def main() -> None:
     speeds = np.linspace(*rng, len(hb.speeds))[:: a.every]
     outputs = np.hstack([locs[n] for n in SUPPORTS])
     t0 = time.perf_counter()
-    nm = stepped_sweep(system, speeds, outputs, "up", options=SteadyStateOptions(),
+    integrator = None
+    if a.newmark_jit:
+        from rotordesign.integrate.newmark import Newmark, NewmarkOptions
+
+        integrator = Newmark(NewmarkOptions(jit=True))
+    nm = stepped_sweep(system, speeds, outputs, "up", integrator, SteadyStateOptions(),
                        labels=SUPPORTS, show_progress=True)  # fmt: skip
     t_nm = (time.perf_counter() - t0) * a.every
     note = f" (measured on every {a.every}th speed, × {a.every})" if a.every > 1 else ""
-    print(f"Newmark sweep up: {len(hb.speeds)} speeds: {t_nm:.1f} s{note}")
+    kind = " (JIT kernels)" if a.newmark_jit else ""
+    print(f"Newmark{kind} sweep up: {len(hb.speeds)} speeds: {t_nm:.1f} s{note}")
     time_hb(a.repeat)  # again after the sweep: the machine's speed drifts over half a minute
     t_hb = float(np.median(times))
     print(
