@@ -352,14 +352,20 @@ class LinearStructure:
         W = fac.solve(Bf.copy(order="F"), trans=1, overwrite=True)
         cd = np.array([-2 * h * h * w, 1j * h, 2j * h * w])  # D' = −2h²Ω M + ih (C + 2Ω G)
         dband = (cd @ self._dS).reshape(n, 2 * b + 1).T
+        return (Hh, Uh, *self._derivatives(dband, b, W, Y, Uh, w, loaded))
+
+    def _derivatives(self, dband, b: int, W, Y, Uh, w: float, loaded: bool):
+        """(∂H_h/∂Ω, ∂U_h/∂Ω) = −(D'ᵀ W)ᵀ Y, with the product by the band D' (zgbmv layout) and
+        ∂F/∂Ω = (p/Ω) F on the loaded harmonic."""
+        n, k = Y.shape[0], W.shape[1]
         V = np.empty((n, k), dtype=complex, order="F")
         for j in range(k):
             V[:, j] = blas.zgbmv(n, n, b, b, 1.0, dband, W[:, j], trans=1)
         P = V.T @ Y
         if not loaded:
-            return Hh, Uh, -P[:, :k], np.zeros(k, dtype=complex)
-        dF_ratio = self.power / w if w != 0 else 0.0  # ∂F/∂Ω = (p/Ω) F
-        return Hh, Uh, -P[:, :k], dF_ratio * Uh - P[:, k]
+            return -P[:, :k], np.zeros(k, dtype=complex)
+        dF_ratio = self.power / w if w != 0 else 0.0
+        return -P[:, :k], dF_ratio * Uh - P[:, k]
 
     def _harmonic_planes(self, h: int, w: float, B: np.ndarray, derivative: bool):
         """``_harmonic_banded`` in the plane basis of :mod:`rotordesign.hb.planes`: with
@@ -398,14 +404,7 @@ class LinearStructure:
         cd[2] = -cd[2]
         np.dot(cd, self._dS_half, out=dband[1])
         dband = dband.reshape(n, 2 * b + 1).T
-        V = np.empty((n, k), dtype=complex, order="F")
-        for j in range(k):
-            V[:, j] = blas.zgbmv(n, n, b, b, 1.0, dband, W[:, j], trans=1)
-        P = V.T @ Y
-        if not loaded:
-            return Hh, Uh, -P[:, :k], np.zeros(k, dtype=complex)
-        dF_ratio = self.power / w if w != 0 else 0.0  # ∂F/∂Ω = (p/Ω) F
-        return Hh, Uh, -P[:, :k], dF_ratio * Uh - P[:, k]
+        return (Hh, Uh, *self._derivatives(dband, b, W, Y, Uh, w, loaded))
 
     def design_derivative(self, h, w, B, dK, dM, dC, dG, df):
         solve = self.solver_h(h, w)
