@@ -239,7 +239,12 @@ def feasible(problem: DesignProblem, e: Evaluation, tol: float = 1e-6) -> bool:
 
 
 def multistart(problem: DesignProblem, starts: list[np.ndarray], progress=print):
-    """Ipopt from each start (designs p); the results, best first (feasible before infeasible)."""
+    """Ipopt from each start (designs p); the results, best first (feasible before infeasible).
+
+    Ranked by feasibility and objective only, not by Ipopt's success flag: every objective is
+    the traced branch's true peak at that design, so a feasible design from a run that stopped
+    early (``success`` False, ``status`` says why) is still a real, better design; the caller
+    reports its status beside it."""
     out = []
     for p0 in starts:
         try:
