@@ -87,15 +87,30 @@ def floquet_multipliers(
 def monodromy_pair(
     hb: HarmonicBalance, x: np.ndarray, speed: float, n_steps: int, method: str = "auto"
 ) -> tuple[np.ndarray, np.ndarray]:
-    """(Φ_N, Φ_2N), N = n_steps, for Richardson extrapolation. ETD computes both from one
-    linearisation on 2N + 1 nodes and one matrix exponential (the N-step one is its square)."""
+    """(Φ_N, Φ_2N), N = n_steps, for Richardson extrapolation (see :func:`monodromy_levels`)."""
+    return tuple(monodromy_levels(hb, x, speed, n_steps, 2, method))
+
+
+def monodromy_levels(
+    hb: HarmonicBalance,
+    x: np.ndarray,
+    speed: float,
+    n_steps: int,
+    levels: int,
+    method: str = "auto",
+) -> list[np.ndarray]:
+    """[Φ_N, Φ_2N, …, Φ_{2^(L−1)N}], N = n_steps, L = levels. ETD computes all from one
+    linearisation on 2^(L−1)N + 1 nodes and one matrix exponential (each coarser level's is the
+    square of the finer one's)."""
     if method == "auto":
         method = "etd" if hb.system.n_dof <= DENSE_LIMIT else "trapezoid"
     if method != "etd":
-        return tuple(monodromy(hb, x, speed, m, method) for m in (n_steps, 2 * n_steps))
-    tau = 2 * np.pi * np.arange(2 * n_steps + 1) / (2 * n_steps)
+        return [monodromy(hb, x, speed, n_steps * 2**j, method) for j in range(levels)]
+    n_fine = n_steps * 2 ** (levels - 1)
+    tau = 2 * np.pi * np.arange(n_fine + 1) / n_fine
     dfdu, dfdv = _linearisation(hb, x, speed, tau)
-    return _monodromy_etd(hb.system, hb.B, dfdu, dfdv, speed, np.pi / speed / n_steps, True)
+    h = 2 * np.pi / speed / n_fine
+    return _monodromy_etd(hb.system, hb.B, dfdu, dfdv, speed, h, levels)[::-1]
 
 
 def monodromy(
@@ -165,7 +180,7 @@ def _monodromy_exponential(system, B, dfdu, dfdv, speed, h):
     return _chain(sl.expm(h * A))
 
 
-def _monodromy_etd(system, B, dfdu, dfdv, speed, h, pair: bool = False):
+def _monodromy_etd(system, B, dfdu, dfdv, speed, h, levels: int = 0):
     """Exponential time differencing on A(t) = A₀ + P Q(t) Rᵀ (module docstring).
 
     With q(t) = Q(t) Rᵀ z the periodic part of the nonlinear force's linearisation (k values) and
@@ -174,8 +189,9 @@ def _monodromy_etd(system, B, dfdu, dfdv, speed, h, pair: bool = False):
     one exponential of an augmented matrix (Higham, Functions of Matrices, thm 10.11). q₊
     depends on z₊ only through the 2k values Rᵀz₊, so the implicit step is a 2k × 2k solve.
 
-    ``pair``: also the monodromy on every other node (steps of 2h) with the same A₀, whose
-    propagators are the square of the augmented exponential; returns (Φ_2h, Φ_h).
+    ``levels`` > 0: the list [Φ_h, Φ_2h, Φ_4h, …] of that length, each coarser one on every
+    other node of the finer one with the same A₀, whose augmented exponential is the square of
+    the finer one's.
     """
     import scipy.linalg as sl
 
@@ -194,10 +210,13 @@ def _monodromy_etd(system, B, dfdu, dfdv, speed, h, pair: bool = False):
     R = np.zeros((2 * k, m))  # Rᵀ z = (u, v) of the nonlinear coordinates
     R[:k, :n], R[k:, n:] = B.T, B.T
     Ex = sl.expm(X)
-    fine = _etd_steps(Ex, h, h, Q, R, m, k)
-    if not pair:
-        return fine
-    return _etd_steps(Ex @ Ex, 2 * h, h, Q[::2], R, m, k), fine
+    if not levels:
+        return _etd_steps(Ex, h, h, Q, R, m, k)
+    out = []
+    for j in range(levels):
+        out.append(_etd_steps(Ex, h * 2**j, h, Q[:: 2**j], R, m, k))
+        Ex = Ex @ Ex
+    return out
 
 
 def _etd_steps(Ex, step, h, Q, R, m, k):
@@ -208,13 +227,13 @@ def _etd_steps(Ex, step, h, Q, R, m, k):
     # q₊ = Q₊ (I − Rᵀ W₂ Q₊)⁻¹ Rᵀ (E z + W₁ q): the per-step gains, all at once
     lhs = np.eye(2 * k) - (R @ W2) @ Q[1:]
     gain = np.linalg.solve(lhs.transpose(0, 2, 1), Q[1:].transpose(0, 2, 1)).transpose(0, 2, 1)
-    Z = np.eye(m)
-    q = Q[0] @ R
-    for j in range(Q.shape[0] - 1):
-        Y = E @ Z + W1 @ q
-        q = gain[j] @ (R @ Y)
-        Z = Y + W2 @ q
-    return Z
+    # step map (I + W₂ gain_j Rᵀ)(E + W₁ Q_j Rᵀ) of every step at once, then their product: the
+    # low-rank terms are cheap, and batched products avoid a Python loop over the steps
+    # (numpy's stacked matmul is slow at inner size 2k: fold the stack into one BLAS call)
+    n_steps = Q.shape[0] - 1
+    A = E + ((W1 @ Q[:-1]).reshape(n_steps * m, 2 * k) @ R).reshape(n_steps, m, m)
+    RA = np.tensordot(R, A, axes=(1, 1))  # (2k, steps, m)
+    return _chain(A + np.einsum("nia,anj->nij", W2 @ gain, RA, optimize=True))
 
 
 def _chain(A: np.ndarray) -> np.ndarray:
@@ -248,23 +267,40 @@ def _linearisation(hb: HarmonicBalance, x: np.ndarray, speed: float, tau: np.nda
 def stable_point(
     hb: HarmonicBalance, x: np.ndarray, speed: float, tol: float = 1e-6, n_max: int = 256
 ) -> bool:
-    """Stability label with the step count doubled (from 8) until the label is certain.
+    """Stability label with the step count doubled until the label is certain.
 
-    The extrapolated spectral radius ρ_R is trusted once its distance from 1 + tol exceeds
-    |ρ_R − ρ_2N|, the change that extrapolation made, which bounds the extrapolated error with a
-    wide margin (that error is ~16× smaller than the plain one). Away from bifurcations 8 and 16
-    steps decide; next to a fold (ρ − 1 ~ 1e-4) it refines to 128 or 256 steps.
+    Two Richardson estimates, R₁ from (N, 2N) and R₂ from (2N, 4N) steps. Each multiplier of R₂
+    is compared with the nearest one of R₁: in the asymptotic range that distance is R₁'s error,
+    ~16× R₂'s. The label is trusted once every multiplier of R₂ is farther from the circle
+    |μ| = 1 + tol than that distance and R₁ and R₂ count as many multipliers outside it;
+    otherwise N is doubled. Per multiplier, not by the spectral radius: at too few steps a
+    critical real multiplier can sit, unresolved, below a well-converged complex pair and the
+    radius converge to the wrong mode (weak-film SFD at support 3, H = 3: ρ − 1 = −0.074 at
+    8/16 and 16/32 steps, +0.014 converged). The finest of the three step counts starts at the
+    AFT's samples per period (16 at H = 1): the HB orbit is resolved no finer than that. Away
+    from bifurcations that first try decides; next to a fold it refines to 128 or 256 steps.
     """
-    n = 8
-    while True:
-        phi_n, phi_2n = monodromy_pair(hb, x, speed, n)
-        mu_r = np.linalg.eigvals((4 * phi_2n - phi_n) / 3)
-        if not np.all(np.isfinite(mu_r)):
-            raise RuntimeError(f"non-finite Floquet multipliers at {speed * 30 / np.pi:.2f} rpm")
-        rho_r, rho_2n = np.abs(mu_r).max(), np.abs(np.linalg.eigvals(phi_2n)).max()
-        if abs(rho_r - (1 + tol)) > abs(rho_r - rho_2n) or 2 * n >= n_max:
-            return bool(rho_r < 1 + tol)
+    n = 4
+    while 4 * n < hb.basis.n_time:
         n *= 2
+    while True:
+        phi_n, phi_2n, phi_4n = monodromy_levels(hb, x, speed, n, 3)
+        mu1 = _multipliers((4 * phi_2n - phi_n) / 3, speed)
+        mu2 = _multipliers((4 * phi_4n - phi_2n) / 3, speed)
+        change = np.abs(mu2[:, None] - mu1[None, :]).min(axis=1)
+        margin = np.abs(np.abs(mu2) - (1 + tol))
+        outside = np.sum(np.abs(mu2) >= 1 + tol)
+        certain = np.all(margin > change) and outside == np.sum(np.abs(mu1) >= 1 + tol)
+        if certain or 4 * n >= n_max:
+            return bool(outside == 0)
+        n *= 2
+
+
+def _multipliers(phi: np.ndarray, speed: float) -> np.ndarray:
+    mu = np.linalg.eigvals(phi)
+    if not np.all(np.isfinite(mu)):
+        raise RuntimeError(f"non-finite Floquet multipliers at {speed * 30 / np.pi:.2f} rpm")
+    return mu
 
 
 def is_stable(multipliers: np.ndarray, tol: float = 1e-6) -> bool:

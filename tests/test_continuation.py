@@ -167,3 +167,33 @@ def test_constant_lambda_corrector_does_not_jump_to_another_branch():
             br = trace(p, np.array([_root(p, -1.0)]), (-1.0, 1.0), 1.0, settings=st)
             runs[reach] = [f.kind for f in br.folds] == ["max", "min"] and br.lam[-1] == 1.0
         assert runs == {Settings().fix_lam_reach: True, 1e9: False}, step
+
+
+class Pitchfork:
+    """R = x³ − λx (analytic): the trivial branch x = 0 is crossed at λ = 0 by x = ±√λ."""
+
+    def residual(self, x, lam):
+        z = x[0]
+        return np.array([z**3 - lam * z]), np.array([[3 * z * z - lam]]), np.array([-z])
+
+
+class Transcritical:
+    """R = x (x − λ) (analytic): the branches x = 0 and x = λ cross at λ = 0."""
+
+    def residual(self, x, lam):
+        z = x[0]
+        return np.array([z * (z - lam)]), np.array([[2 * z - lam]]), np.array([-z])
+
+
+def test_branch_points_are_bracketed_and_folds_are_not_taken_for_them():
+    """det [J; tᵀ] flips sign at a simple branch point and not at a fold: the pitchfork and the
+    transcritical crossing (both at λ = 0, analytic) are bracketed by one pair of points each;
+    the S-curve's two folds give no branch point."""
+    for problem in (Pitchfork(), Transcritical()):
+        br = trace(problem, np.array([0.0]), (-1.0, 1.0), 1.0)
+        assert len(br.branch_points) == 1
+        j = br.branch_points[0]
+        assert br.lam[j - 1] < 0.0 < br.lam[j]
+    p = Cubic()
+    br = trace(p, np.array([_root(p, -1.0)]), (-1.0, 1.0), 1.0)
+    assert len(br.folds) == 2 and br.branch_points == ()

@@ -161,7 +161,7 @@ def test_fold_map_analysis_writes_the_curve_and_its_checks(tmp_path):
 
 def test_adaptive_stability_labels_match_a_fine_floquet_reference_next_to_the_folds(window):
     """Reference: Richardson-extrapolated multipliers at 256/512 steps on the same reduced model.
-    The adaptive labels (from 16 steps, doubled while the label is uncertain) agree on the three
+    The adaptive labels (from 4/8/16 steps, doubled while the label is uncertain) agree on the three
     points each side of both folds, where |μ| − 1 is ~1e-4…1e-2, and at the range ends."""
     from rotordesign import stability as st
 
@@ -208,3 +208,81 @@ def test_weak_film_branch_stays_connected_and_matches_keller_continuation():
     for r in runs:
         assert np.abs(np.diff(r.speeds * RPM)).max() < 200
         assert np.abs(np.diff(r.amplitude("support3"))).max() < 0.5e-6
+
+
+def test_branch_point_of_the_per_axis_cubic_sits_where_floquet_stability_is_lost():
+    """Cubic support 1, k_bnl = 1e14 (results/README.md, note a): the HB branch loses stability
+    near 2140 rpm without a fold, where Newmark finds another orbit. Independent reference: the
+    Floquet labels. A real multiplier through +1 without a fold is a branch point, and the
+    continuation's det [J; tᵀ] test must bracket the same switch; frc warns about it."""
+    from rotordesign.model.assembly import assemble, rotor_system
+    from rotordesign.model.yaml_io import load_model
+
+    model = load_model(PAPER, {"supports.support1.k_bnl": 1e14})
+    rotor = assemble(model)
+    system = rotor_system(model, rotor)
+    res = frc(
+        system, (2000 / RPM, 2400 / RPM), {"support1": rotor.support_placement("support1")}, 3
+    )
+    switches = [i for i in range(len(res.speeds) - 1) if res.stable[i] != res.stable[i + 1]]
+    first = res.speeds[switches[0]] * RPM, res.speeds[switches[0] + 1] * RPM
+    lo, hi = (s * RPM for s in res.branch_points[0])
+    assert 2100 < lo <= first[0] and first[1] <= hi < 2170
+    assert any("branch point" in w for w in res.warnings)
+
+
+def test_adaptive_stability_labels_at_three_harmonics_match_a_fine_floquet_reference():
+    """Cubic support 1, k_bnl = 1e15, H = 3: the Jacobians along the orbit carry harmonics up to
+    the sixth, and at 2438 rpm the Richardson estimate from 8/16 steps puts ρ − 1 at +9e-3 while
+    the converged value is −7.3e-3 (a once-mislabelled point). Reference: Richardson-extrapolated
+    multipliers at 256/512 steps on the same reduced model, at the points either side of the
+    switch to instability near 2445 rpm."""
+    from rotordesign import stability as st
+    from rotordesign.model.assembly import assemble, rotor_system
+    from rotordesign.model.yaml_io import load_model
+
+    model = load_model(PAPER, {"supports.support1.k_bnl": 1e15})
+    rotor = assemble(model)
+    system = rotor_system(model, rotor)
+    hb = HarmonicBalance(system, 3)
+    res = frc(system, (2300 / RPM, 2480 / RPM), {}, 3, stability="none", hb=hb)
+    reduced = st.reduced_system(system, res.speeds.max(), 3)
+    sm = st.StabilityModel(reduced, reduced.placement, hb.k, 3, hb.basis)
+    near = [i for i, w in enumerate(res.speeds * RPM) if 2420 < w < 2470]
+    labels = {}
+    for i in near:
+        x, w = res.states[i], res.speeds[i]
+        ref = st.is_stable(st.floquet_multipliers(sm, x, w, 256))
+        assert st.stable_point(sm, x, w) == ref, f"point {i} at {w * RPM:.2f} rpm"
+        labels[i] = ref
+    assert True in labels.values() and False in labels.values()  # the switch is inside
+
+
+def test_adaptive_stability_labels_next_to_a_weak_film_fold_match_a_fine_floquet_reference():
+    """SFD (C = 1e-5 m, μ/1000) and cubic (2e9) at support 3, H = 3 (studies/both_support3_hb):
+    just past the fold near 4524 rpm a critical real multiplier 1.01–1.05 is still unresolved at
+    8/16 and 16/32 steps, hidden under a well-converged complex pair of modulus 0.93, so the
+    spectral radius alone once converged to the wrong mode and labelled those points stable.
+    Reference: Richardson-extrapolated multipliers at 256/512 steps on the same reduced model, at
+    the four points each side of the fold."""
+    from rotordesign import stability as st
+    from rotordesign.model.assembly import assemble, rotor_system
+    from rotordesign.model.yaml_io import load_model
+
+    sfd = {"mu": 2.976e-5, "R": 0.025, "L": 0.003, "C": 1e-5}
+    model = load_model(PAPER, {"supports.support3.sfd": sfd, "supports.support3.k_bnl": 2e9})
+    rotor = assemble(model)
+    system = rotor_system(model, rotor)
+    hb = HarmonicBalance(system, 3)
+    settings = Settings(step=0.01, step_max=0.05, max_dlam=25 / 700)
+    res = frc(system, (4000 / RPM, 4700 / RPM), {}, 3, None, settings, "none", 0.995, hb=hb)
+    assert len(res.folds) == 2
+    reduced = st.reduced_system(system, res.speeds.max(), 3)
+    sm = st.StabilityModel(reduced, reduced.placement, hb.k, 3, hb.basis)
+    f = res.folds[0].index
+    refs = []
+    for i in (f - 4, f - 3, f - 2, f - 1, f + 1, f + 2, f + 3, f + 4):
+        x, w = res.states[i], res.speeds[i]
+        refs.append(st.is_stable(st.floquet_multipliers(sm, x, w, 256)))
+        assert st.stable_point(sm, x, w) == refs[-1], f"point {i} at {w * RPM:.2f} rpm"
+    assert refs == [True] * 4 + [False] * 4  # a fold: stable on one side, unstable on the other

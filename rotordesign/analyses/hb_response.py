@@ -168,6 +168,7 @@ def summarise(result: FRC) -> dict:
         "message": result.message,
         "complete": result.status == Status.COMPLETED.name,
         "aft_sampling_error": result.sampling_error,  # relative to the amplitude scale
+        "branch_points_rpm": [[a * RPM, b * RPM] for a, b in result.branch_points],
         "warnings": list(result.warnings),
         "speed_range_traced_rpm": [float(x * RPM) for x in (min(speeds), max(speeds))],
         "n_points": int(len(result.speeds)),

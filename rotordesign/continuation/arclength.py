@@ -78,6 +78,9 @@ class Branch:
     message: str = ""
     iterations: int = 0  # total corrector iterations
     extra: dict = field(default_factory=dict)
+    # index of the first point after each sign change of det [J; tᵀ]: a simple branch point
+    # (another branch crosses this one) lies between it and the point before
+    branch_points: tuple[int, ...] = ()
 
 
 class Scaled:
@@ -136,6 +139,13 @@ class Scaled:
             y = y + dy
             stalled = np.max(np.abs(dy)) < 1e-3 * settings.tol**0.5
         return None
+
+
+def orientation(J: np.ndarray, t: np.ndarray) -> float:
+    """Sign of det [J; tᵀ]. Along a branch with its tangent kept continuous it keeps its sign
+    through folds and flips at simple branch points (Allgower & Georg, Numerical Continuation
+    Methods, §8.1)."""
+    return float(np.sign(np.linalg.det(np.vstack([J, t]))))
 
 
 def solve_small(A: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -209,7 +219,9 @@ def trace(
     S = Scaled(problem, x_scale, ls, rs)
     x = newton_fixed(problem, x0, lam0, rs, settings.tol)
     y = S.join(x, lam0)
-    t = S.tangent(S.eval(y)[1], np.append(np.zeros(x.size), np.sign(lam1 - lam0) or 1.0))
+    J0 = S.eval(y)[1]
+    t = S.tangent(J0, np.append(np.zeros(x.size), np.sign(lam1 - lam0) or 1.0))
+    orient, branch_points = orientation(J0, t), []
     ys, ts, folds = [y], [t], []
     h, status, message, total_it = settings.step, Status.MAX_STEPS, "", 0
     last = None  # (y, t) of the previous accepted point: the predictor's Hermite cubic
@@ -268,6 +280,10 @@ def trace(
             folds.append(Fold(len(ys), *S.split(yf), "max" if t[-1] > 0 else "min"))
             ys.append(yf)
             ts.append(tf)
+        o = orientation(J_new, t_new)  # flips at a simple branch point, not at a fold
+        if o != orient and orient != 0:
+            branch_points.append(len(ys))
+        orient = o
         ys.append(y_new)
         ts.append(t_new)
         if on_point is not None:
@@ -287,4 +303,5 @@ def trace(
         status=status,
         message=message or status.value,
         iterations=total_it,
+        branch_points=tuple(branch_points),
     )

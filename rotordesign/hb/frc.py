@@ -44,6 +44,7 @@ class FRC:
     stability_evaluated: bool = True  # False: ``stability="none"``, ``stable`` means nothing
     sampling_error: float = 0.0  # AFT aliasing at the largest-ε (or -amplitude) point, / x_scale
     warnings: tuple[str, ...] = ()
+    branch_points: tuple[tuple[float, float], ...] = ()  # speed brackets [rad/s], see frc
 
     def amplitude(self, location: str) -> np.ndarray:
         return self.amplitudes[:, self.locations.index(location)]
@@ -147,16 +148,23 @@ def frc(
     # the AFT's aliasing error where it is largest: at the largest ε (else the largest orbit)
     i = int(np.argmax(eps.max(axis=1) if eps.size else primary)) if n else 0
     sampling = hb.sampling_error(branch.x[i], branch.lam[i]) / x_scale if n else 0.0
-    warnings = ()
+    warnings = []
     if sampling > SAMPLING_WARN:
-        warnings = (
+        warnings.append(
             f"AFT sampling: doubling n_time = {hb.basis.n_time} changes the residual by "
-            f"{sampling:.2g} × the amplitude scale at {branch.lam[i] * RPM:.1f} rpm; raise n_time",
+            f"{sampling:.2g} × the amplitude scale at {branch.lam[i] * RPM:.1f} rpm; raise n_time"
+        )
+    brackets = tuple((float(branch.lam[j - 1]), float(branch.lam[j])) for j in branch.branch_points)
+    for a, b in brackets:
+        warnings.append(
+            f"branch point between {a * RPM:.1f} and {b * RPM:.1f} rpm: another branch of periodic "
+            "solutions crosses this one there (e.g. a symmetry-breaking one); continuation "
+            "follows this branch only, a sweep may take the other"
         )
     return FRC(
         branch.lam, branch.x, names, amps, eps_names, eps, stable, folds,
         hb.n_harmonics, branch.status.name, branch.message, x_scale, stability != "none",
-        sampling, warnings,
+        sampling, tuple(warnings), brackets,
     )  # fmt: skip
 
 
