@@ -197,3 +197,41 @@ def test_branch_points_are_bracketed_and_folds_are_not_taken_for_them():
     p = Cubic()
     br = trace(p, np.array([_root(p, -1.0)]), (-1.0, 1.0), 1.0)
     assert len(br.folds) == 2 and br.branch_points == ()
+
+
+def test_crossing_branches_are_traced_from_the_branch_point():
+    """Analytic references: from the trivial branch of the pitchfork x³ − λx the two starts lead
+    onto x = +√λ and x = −√λ; from x = 0 of the transcritical x(x − λ) both lead onto x = λ, one
+    to each end. Every point of the traced branches satisfies its closed form to 1e-9."""
+    from rotordesign.continuation.branch_points import crossing_starts
+
+    for problem, exact in ((Pitchfork(), lambda lam: np.sqrt(lam)), (Transcritical(), None)):
+        br = trace(problem, np.array([0.0]), (-1.0, 1.0), 1.0)
+        starts = crossing_starts(problem, br, br.branch_points[0], 1.0, 2.0)
+        assert len(starts) == 2
+        assert abs(starts[0].branch_point[1]) < 1e-9 and starts[0].singular_ratio < 1e-9
+        ends = []
+        for s in starts:
+            other = trace(problem, s.x, (-1.0, 1.0), 1.0, lam_start=s.lam, direction=s.direction)
+            x, lam = other.x[:, 0], other.lam
+            ref = np.sign(x) * exact(lam) if exact else lam  # the crossing branch's closed form
+            assert np.abs(x - ref).max() < 1e-9
+            ends.append((round(float(lam[-1]), 9), round(float(x[-1]), 9)))
+        assert sorted(ends) == ([(1.0, -1.0), (1.0, 1.0)] if exact else [(-1.0, -1.0), (1.0, 1.0)])
+
+
+class Circle:
+    """R = x² + λ² − 1 (analytic): a closed curve with two folds, λ = ±1."""
+
+    def residual(self, x, lam):
+        z = x[0]
+        return np.array([z * z + lam * lam - 1.0]), np.array([[2 * z]]), np.array([2 * lam])
+
+
+def test_a_closed_branch_ends_where_it_started():
+    """Started at λ = 0 inside a wider range, the circle is traced once round and the branch
+    ends at its start (status CLOSED), every point on the circle."""
+    br = trace(Circle(), np.array([1.0]), (-2.0, 2.0), 1.0, lam_start=0.0)
+    assert br.status == Status.CLOSED and [f.kind for f in br.folds] == ["max", "min"]
+    assert np.allclose(br.x[:, 0] ** 2 + br.lam**2, 1.0, atol=1e-9)
+    assert (br.x[-1, 0], br.lam[-1]) == (br.x[0, 0], br.lam[0])

@@ -286,3 +286,41 @@ def test_adaptive_stability_labels_next_to_a_weak_film_fold_match_a_fine_floquet
         refs.append(st.is_stable(st.floquet_multipliers(sm, x, w, 256)))
         assert st.stable_point(sm, x, w) == refs[-1], f"point {i} at {w * RPM:.2f} rpm"
     assert refs == [True] * 4 + [False] * 4  # a fold: stable on one side, unstable on the other
+
+
+def test_crossing_branch_of_the_per_axis_cubic_is_the_orbit_newmark_finds():
+    """Cubic support 1, k_bnl = 1e14, H = 3: between its two branch points (≈ 2137 and 2193 rpm)
+    the primary HB branch is unstable, and the branch switched onto there is a closed loop,
+    stable at 2160 rpm. Reference: Newmark (rotordesign.integrate, 128 steps/rev) started 1 %
+    off the unstable primary state leaves it and settles on the crossing branch's amplitude, and
+    started on the crossing state stays there (both within 1 %)."""
+    from rotordesign.integrate.steady_state import SteadyStateOptions, steady_state
+    from rotordesign.model.assembly import assemble, rotor_system
+    from rotordesign.model.yaml_io import load_model
+
+    model = load_model(PAPER, {"supports.support1.k_bnl": 1e14})
+    rotor = assemble(model)
+    system = rotor_system(model, rotor)
+    p1 = rotor.support_placement("support1")
+    hb = HarmonicBalance(system, 3)
+    res = frc(system, (2000 / RPM, 2400 / RPM), {"support1": p1}, 3, hb=hb, crossing=True)
+    assert len(res.branch_points) == 2 and len(res.crossing) == 1
+    loop = res.crossing[0]
+    assert loop.status == "CLOSED"
+    w = 2160 / RPM
+    primary = [(x, s) for x, s in _solutions_at(hb, res, w)]
+    crossing = [(x, s) for x, s in _solutions_at(hb, loop, w)]
+    assert [s for _, s in primary] == [False] and all(s for _, s in crossing)
+    a_cross = [orbit_amplitude(hb.response(x, w, p1)) for x, _ in crossing]
+    assert max(a_cross) > 1.2 * orbit_amplitude(hb.response(primary[0][0], w, p1))
+
+    def newmark_from(x, scale=1.0):
+        P = hb.response(x, w, np.eye(system.n_dof))
+        h = np.arange(P.shape[0])[:, None]
+        q0, v0 = P.sum(axis=0).real * scale, (1j * h * w * P).sum(axis=0).real * scale
+        ss = steady_state(system, w, p1, q0=q0, v0=v0, options=SteadyStateOptions())  # 1e-5
+        assert ss.converged and ss.period == 1
+        return float(ss.amplitudes[0])
+
+    assert newmark_from(crossing[0][0]) == pytest.approx(a_cross[0], rel=1e-2)
+    assert newmark_from(primary[0][0], 1.01) == pytest.approx(a_cross[0], rel=1e-2)

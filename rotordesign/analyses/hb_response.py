@@ -42,6 +42,7 @@ class Options:
     step: float = 0.01  # initial arclength step (scaled: the speed range is 1)
     step_max: float = 0.05
     max_step_rpm: float = 25.0  # speed resolution: no step longer than this in speed
+    crossing: bool = True  # trace the branches crossing the FRC at its branch points
 
     def __post_init__(self) -> None:
         lo, hi = self.speed_range_rpm
@@ -78,10 +79,12 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
     settings = Settings(step=options.step, step_max=options.step_max, max_dlam=dlam)
     result = frc(
         system, (lo, hi), locs, options.n_harmonics, options.n_time or None, settings,
-        options.stability, options.eps_limit,
+        options.stability, options.eps_limit, crossing=options.crossing,
     )  # fmt: skip
     ctx.out_dir.mkdir(parents=True, exist_ok=True)
     write_csv(result, ctx.out_dir / "hb_frc.csv")
+    for k, other in enumerate(result.crossing, 1):
+        write_csv(other, ctx.out_dir / f"hb_frc_crossing{k}.csv")
     ref, changes = _vs_linear(ctx, result, options)
     if ctx.figures:
         fig = plot_frc(result, title=f"{ctx.model.name}: HB FRC (H = {options.n_harmonics})")
@@ -92,6 +95,17 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
     summary["peaks_vs_linear"] = [c.as_dict() for c in changes]
     summary["time_s"] = time.perf_counter() - start
     ctx.progress(f"hb: {len(result.speeds)} points, {len(result.folds)} folds, {result.message}")
+    for k, c in enumerate(summary["crossing"], 1):
+        lo_c, hi_c = c["speed_range_traced_rpm"]
+        peak = ", ".join(
+            f"{n} {p['amplitude_m'] * 1e6:.2f} µm @ {p['rpm']:.0f} rpm"
+            for n, p in c["peak_stable"].items()
+            if p
+        )
+        ctx.progress(
+            f"hb: crossing branch {k} ({lo_c:.0f}–{hi_c:.0f} rpm, {c['n_points']} points, "
+            f"{c['message']}): stable peak {peak or 'none'}"
+        )
     for warning in result.warnings:
         ctx.progress(f"hb: WARNING {warning}")
     return summary
@@ -146,7 +160,8 @@ def _read_linear(path: Path):
 
 
 def summarise(result: FRC) -> dict:
-    """Status, folds, bistable bands, peaks and max ε of a branch (plain JSON types).
+    """Status, folds, bistable bands, peaks and max ε of a branch (plain JSON types), and the
+    same for each branch crossing it (``crossing``; in ``hb_frc_crossing<k>.csv``).
 
     The peaks are taken over the stable points, or over all points where stability was not
     evaluated (``peaks_over`` says which); a location without stable points gets None."""
@@ -189,6 +204,7 @@ def summarise(result: FRC) -> dict:
         "peaks_over": "stable points" if evaluated else "all points (stability not evaluated)",
         "peak_stable": peaks,
         "eps_max": {e: float(result.eps[:, i].max()) for i, e in enumerate(result.eps_names)},
+        "crossing": [summarise(c) for c in result.crossing],
     }
 
 

@@ -40,6 +40,7 @@ class Status(enum.Enum):
     STOPPED = "stopped by the validity check"
     STEP_TOO_SMALL = "step size fell below step_min (corrector kept failing)"
     MAX_STEPS = "max_steps reached before the end of the range"
+    CLOSED = "the branch closed on itself (returned to its start)"
 
 
 @dataclass(frozen=True)
@@ -148,6 +149,13 @@ def orientation(J: np.ndarray, t: np.ndarray) -> float:
     return float(np.sign(np.linalg.det(np.vstack([J, t]))))
 
 
+def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    """Distance from p to the segment [a, b]."""
+    d = b - a
+    s = np.clip((p - a) @ d / (d @ d), 0.0, 1.0) if d @ d > 0 else 0.0
+    return float(np.linalg.norm(p - a - s * d))
+
+
 def solve_small(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     """A⁻¹ b by LAPACK's dgesv directly: 3 µs instead of numpy's 11 µs at n ≈ 7, which matters
     at a few hundred corrector iterations per branch. Raises LinAlgError if A is singular."""
@@ -202,9 +210,15 @@ def trace(
     settings: Settings = Settings(),
     check: Callable[[np.ndarray, float], str | None] | None = None,
     on_point: Callable[[float], None] | None = None,
+    lam_start: float | None = None,
+    direction: np.ndarray | None = None,
 ) -> Branch:
     """Trace the branch from λ = lam_range[0] towards lam_range[1] (either order), x0 a guess.
 
+    ``lam_start`` and ``direction`` (a vector in (x, λ)) start it elsewhere inside the interval
+    and in a given direction instead, e.g. on a branch found at a branch point (see
+    :mod:`rotordesign.continuation.branch_points`); a branch that comes back to its start ends
+    there (status CLOSED).
     Points outside the λ interval end the branch (the last point lands exactly on the bound).
     ``check`` sees every point that would enter the branch: the start, each accepted step, each
     refined fold and the point landed on the bound. A reason from it ends the branch (status
@@ -217,10 +231,14 @@ def trace(
     ls = lam_scale or (hi - lo)
     rs = x_scale if r_scale is None else r_scale
     S = Scaled(problem, x_scale, ls, rs)
+    lam0 = lam0 if lam_start is None else float(lam_start)
     x = newton_fixed(problem, x0, lam0, rs, settings.tol)
-    y = S.join(x, lam0)
+    y = y_start = S.join(x, lam0)
     J0 = S.eval(y)[1]
-    t = S.tangent(J0, np.append(np.zeros(x.size), np.sign(lam1 - lam0) or 1.0))
+    ref = np.append(np.zeros(x.size), np.sign(lam1 - lam0) or 1.0)
+    if direction is not None:
+        ref = S.join(direction[:-1], direction[-1])
+    t = S.tangent(J0, ref)
     orient, branch_points = orientation(J0, t), []
     ys, ts, folds = [y], [t], []
     h, status, message, total_it = settings.step, Status.MAX_STEPS, "", 0
@@ -284,6 +302,11 @@ def trace(
         if o != orient and orient != 0:
             branch_points.append(len(ys))
         orient = o
+        if len(ys) > 4 and _segment_distance(y_start, y, y_new) < 0.5 * h:
+            ys.append(y_start)  # back at the start: a closed curve, e.g. between two branch points
+            ts.append(ts[0])
+            status = Status.CLOSED
+            break
         ys.append(y_new)
         ts.append(t_new)
         if on_point is not None:

@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import csv
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
-from rotordesign.continuation.arclength import Scaled, Settings, trace
+from rotordesign.continuation.arclength import Branch, Scaled, Settings, trace
 from rotordesign.continuation.folds import locate_between
 from rotordesign.hb.residual import HarmonicBalance, orbit_amplitude, orbit_amplitudes
 from rotordesign.system import SecondOrderSystem
@@ -45,6 +45,7 @@ class FRC:
     sampling_error: float = 0.0  # AFT aliasing at the largest-ε (or -amplitude) point, / x_scale
     warnings: tuple[str, ...] = ()
     branch_points: tuple[tuple[float, float], ...] = ()  # speed brackets [rad/s], see frc
+    crossing: tuple[FRC, ...] = ()  # branches through the branch points (frc(crossing=True))
 
     def amplitude(self, location: str) -> np.ndarray:
         return self.amplitudes[:, self.locations.index(location)]
@@ -69,6 +70,7 @@ def frc(
     eps_limit: float = 0.95,
     x_scale: float | None = None,
     hb: HarmonicBalance | None = None,
+    crossing: bool = False,
 ) -> FRC:
     """Trace the FRC over ``speed_range`` [rad/s]; amplitudes at ``locations`` (name → (n, 1|2)).
 
@@ -76,7 +78,8 @@ def frc(
     change; see :func:`rotordesign.stability.label_branch`) or "none" (not evaluated:
     ``stability_evaluated`` is False and ``stable`` all False). The branch stops, with a clear
     message, where any SFD's ε reaches ``eps_limit`` (every point of it, folds and range ends
-    included, is below the limit).
+    included, is below the limit). ``crossing``: also trace the branches that cross this one at
+    its branch points (``FRC.crossing``; see :mod:`rotordesign.continuation.branch_points`).
     """
     from rotordesign import stability as st
 
@@ -90,8 +93,8 @@ def frc(
     seen: dict[bytes, dict[str, float]] = {}  # ε of every point the check saw, by state
 
     def check(x: np.ndarray, w: float) -> str | None:
-        measures = seen[x.tobytes()] = hb.max_measures(x)
-        for name, value in measures.items():
+        seen[x.tobytes()] = m = hb.max_measures(x)
+        for name, value in m.items():
             if value >= eps_limit:
                 return (
                     f"{name}: ε = {value:.4f} ≥ limit {eps_limit:g} at {w * RPM:.1f} rpm; "
@@ -102,30 +105,89 @@ def frc(
     names = tuple(locations)
     blocks = [np.asarray(locations[m], dtype=float).reshape(system.n_dof, -1) for m in names]
     P = np.hstack(blocks) if names else None
+    hb_st = None  # what Floquet multipliers are computed on
+    if stability != "none":
+        hb_st = hb
+        if system.n_dof > st.DENSE_LIMIT:  # large models: low modes + attachment modes
+            reduced = st.reduced_system(system, max(w0, w1), hb.n_harmonics)
+            hb_st = st.StabilityModel(reduced, reduced.placement, hb.k, hb.n_harmonics, hb.basis)
+    describe = lambda b: _describe(hb, b, names, blocks, seen, hb_st, stability, x_scale, crossing)  # noqa: E731
     hb.record_outputs(P)  # the recovery below then reuses the trace's factorisations
     try:
-        x0 = hb.solve(w0)
-        branch = trace(hb, x0, (w0, w1), x_scale=x_scale, settings=settings, check=check)
-        n = branch.lam.size
-        amps = np.zeros((n, len(names)))
-        if names:  # one recovery per point for all locations, then all amplitudes at once
-            ph = hb.responses(branch.x, branch.lam, P)
-            cols = np.cumsum([0] + [b.shape[1] for b in blocks])
-            for j, (a, b) in enumerate(zip(cols[:-1], cols[1:], strict=True)):
-                amps[:, j] = orbit_amplitudes(ph[:, :, a:b])
+        branch = trace(hb, hb.solve(w0), (w0, w1), x_scale=x_scale, settings=settings, check=check)
+        result = describe(branch)
+        if crossing:
+            others, failed = _crossing_branches(hb, branch, (w0, w1), x_scale, settings, check)
+            result = replace(
+                result,
+                crossing=tuple(describe(b) for b in others),
+                warnings=result.warnings + tuple(failed),
+            )
     finally:
         hb.record_outputs(None)
+    return result
+
+
+def _crossing_branches(hb, branch, speed_range, x_scale, settings, check):
+    """Branches through each branch point of ``branch``, both ways from it, and a message per
+    branch point where that failed; a start already on a traced crossing branch (it ran on
+    through another branch point) is skipped."""
+    from rotordesign.continuation.branch_points import crossing_starts
+
+    ls = abs(speed_range[1] - speed_range[0])
+    S = Scaled(hb, x_scale, ls, x_scale)
+    traced: list[Branch] = []
+    failed: list[str] = []
+    for j in branch.branch_points:
+        where = f"{branch.lam[j - 1] * RPM:.1f}–{branch.lam[j] * RPM:.1f} rpm"
+        try:
+            starts = crossing_starts(hb, branch, j, x_scale, ls, settings=settings)
+        except (RuntimeError, np.linalg.LinAlgError) as err:
+            failed.append(f"branch point {where}: no crossing branch traced ({err})")
+            continue
+        if not starts:
+            failed.append(f"branch point {where}: the corrector found no crossing branch")
+        for start in starts:
+            y = S.join(start.x, start.lam)
+            step = np.linalg.norm(y - S.join(*start.branch_point))
+            if any(_distance(S, y, b) < 0.5 * step for b in traced):
+                continue
+            traced.append(
+                trace(hb, start.x, speed_range, x_scale=x_scale, settings=settings, check=check,
+                      lam_start=start.lam, direction=start.direction)
+            )  # fmt: skip
+    return traced, failed
+
+
+def _distance(S, y: np.ndarray, branch: Branch) -> float:
+    """Distance (scaled) from y to the polyline of ``branch``'s points."""
+    from rotordesign.continuation.arclength import _segment_distance
+
+    Y = np.column_stack([branch.x / S.xs, branch.lam / S.ls])
+    if len(Y) == 1:
+        return float(np.linalg.norm(y - Y[0]))
+    return min(_segment_distance(y, a, b) for a, b in zip(Y[:-1], Y[1:], strict=True))
+
+
+def _describe(hb, branch: Branch, names, blocks, seen, hb_st, stability, x_scale, crossing) -> FRC:
+    """The FRC of a traced branch: amplitudes, ε, stability labels (Floquet on ``hb_st``),
+    folds and warnings (``crossing``: whether the branches at its branch points are traced)."""
+    from rotordesign import stability as st
+
+    n = branch.lam.size
+    amps = np.zeros((n, len(names)))
+    if names:  # one recovery per point for all locations, then all amplitudes at once
+        ph = hb.responses(branch.x, branch.lam, np.hstack(blocks))
+        cols = np.cumsum([0] + [b.shape[1] for b in blocks])
+        for j, (a, b) in enumerate(zip(cols[:-1], cols[1:], strict=True)):
+            amps[:, j] = orbit_amplitudes(ph[:, :, a:b])
     measures = [seen.get(x.tobytes()) or hb.max_measures(x) for x in branch.x]
     eps_names = tuple(measures[0]) if measures else ()
     eps = np.array([[m[e] for e in eps_names] for m in measures]).reshape(n, len(eps_names))
     fold_idx = [f.index for f in branch.folds]
-    if stability == "none":
+    if hb_st is None:
         stable = np.zeros(n, dtype=bool)
     else:
-        hb_st = hb  # large models: Floquet on low modes + attachment modes (see stability.py)
-        if system.n_dof > st.DENSE_LIMIT:
-            reduced = st.reduced_system(system, max(w0, w1), hb.n_harmonics)
-            hb_st = st.StabilityModel(reduced, reduced.placement, hb.k, hb.n_harmonics, hb.basis)
         stable = st.label_branch(
             lambda i: st.stable_point(hb_st, branch.x[i], branch.lam[i]),
             n,
@@ -158,8 +220,8 @@ def frc(
     for a, b in brackets:
         warnings.append(
             f"branch point between {a * RPM:.1f} and {b * RPM:.1f} rpm: another branch of periodic "
-            "solutions crosses this one there (e.g. a symmetry-breaking one); continuation "
-            "follows this branch only, a sweep may take the other"
+            "solutions crosses this one there (e.g. a symmetry-breaking one), and a sweep may "
+            "follow it" + ("" if crossing else "; not traced (frc(crossing=True) traces it)")
         )
     return FRC(
         branch.lam, branch.x, names, amps, eps_names, eps, stable, folds,

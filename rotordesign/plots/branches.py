@@ -23,8 +23,11 @@ def _runs(flags: np.ndarray):
 
 
 def plot_frc(result, locations: Sequence[str] | None = None, ax=None, title: str = "",
-             label_prefix: str = "", color=None, annotate: bool = True):  # fmt: skip
-    """Draw the FRC of ``result`` (an :class:`rotordesign.hb.FRC`) for each location."""
+             label_prefix: str = "", color=None, annotate: bool = True,
+             width: float = 1.0):  # fmt: skip
+    """Draw the FRC of ``result`` (an :class:`rotordesign.hb.FRC`) for each location, with the
+    branches crossing it at branch points (``result.crossing``) in thinner lines; ``width``
+    scales the line widths."""
     if ax is None:
         ax = Figure(figsize=(8, 4.8), layout="constrained").subplots()
     rpm, stable = result.speeds * RPM, np.asarray(result.stable, dtype=bool)
@@ -33,11 +36,17 @@ def plot_frc(result, locations: Sequence[str] | None = None, ax=None, title: str
         amp = result.amplitude(name) * 1e6
         c = color or f"C{j}"
         if not evaluated:  # neither stable nor unstable: its own style, said in the legend
-            ax.plot(rpm, amp, "-.", color=c, lw=1.4,
+            ax.plot(rpm, amp, "-.", color=c, lw=1.4 * width,
                     label=f"{label_prefix}{name} (stability not evaluated)")  # fmt: skip
         for a, b, st in _runs(stable) if evaluated else ():
-            ax.plot(rpm[a:b], amp[a:b], "-" if st else "--", color=c, lw=1.6 if st else 1.2,
+            lw = (1.6 if st else 1.2) * width
+            ax.plot(rpm[a:b], amp[a:b], "-" if st else "--", color=c, lw=lw,
                     label=f"{label_prefix}{name}" if a == 0 else None)  # fmt: skip
+        for a, b in getattr(result, "branch_points", ()):  # where another branch crosses
+            for i in np.flatnonzero((result.speeds[:-1] == a) & (result.speeds[1:] == b)):
+                ax.plot(
+                    0.5 * (rpm[i] + rpm[i + 1]), 0.5 * (amp[i] + amp[i + 1]), "x", ms=6, color=c
+                )
         for f in result.folds:
             ax.plot(f.speed * RPM, amp[f.index], "o", ms=5, mfc="none", color=c)
             if annotate and j == 0 and np.isfinite(f.landing):
@@ -50,6 +59,9 @@ def plot_frc(result, locations: Sequence[str] | None = None, ax=None, title: str
                     xy=(f.speed * RPM, amp[f.index]), xytext=(6, 6 if f.sweep == "up" else -22),
                     textcoords="offset points", fontsize=8,
                 )  # fmt: skip
+    for k, other in enumerate(getattr(result, "crossing", ()), 1):  # same styles, thinner
+        plot_frc(other, locations, ax=ax, label_prefix=f"{label_prefix}crossing branch {k}: ",
+                 color=color, annotate=False, width=0.6)  # fmt: skip
     ax.set_xlabel("spin speed [rpm]")
     ax.set_ylabel("amplitude (max orbit radius) [µm]")
     ax.grid(True, alpha=0.3)
@@ -57,6 +69,8 @@ def plot_frc(result, locations: Sequence[str] | None = None, ax=None, title: str
         ax.plot([], [], "k-", label="stable")
         ax.plot([], [], "k--", label="unstable")
         ax.plot([], [], "ko", mfc="none", label="fold")
+        if getattr(result, "branch_points", ()):
+            ax.plot([], [], "kx", label="branch point")
     ax.legend(fontsize=8)
     if title:
         ax.set_title(title)
