@@ -111,7 +111,10 @@ def frc(
         if system.n_dof > st.DENSE_LIMIT:  # large models: low modes + attachment modes
             reduced = st.reduced_system(system, max(w0, w1), hb.n_harmonics)
             hb_st = st.StabilityModel(reduced, reduced.placement, hb.k, hb.n_harmonics, hb.basis)
-    describe = lambda b: _describe(hb, b, names, blocks, seen, hb_st, stability, x_scale, crossing)  # noqa: E731
+
+    def describe(b: Branch) -> FRC:
+        return _describe(hb, b, names, blocks, P, seen, hb_st, stability, x_scale, crossing)
+
     hb.record_outputs(P)  # the recovery below then reuses the trace's factorisations
     try:
         branch = trace(hb, hb.solve(w0), (w0, w1), x_scale=x_scale, settings=settings, check=check)
@@ -169,15 +172,17 @@ def _distance(S, y: np.ndarray, branch: Branch) -> float:
     return min(_segment_distance(y, a, b) for a, b in zip(Y[:-1], Y[1:], strict=True))
 
 
-def _describe(hb, branch: Branch, names, blocks, seen, hb_st, stability, x_scale, crossing) -> FRC:
-    """The FRC of a traced branch: amplitudes, ε, stability labels (Floquet on ``hb_st``),
-    folds and warnings (``crossing``: whether the branches at its branch points are traced)."""
+def _describe(hb, branch: Branch, names, blocks, P, seen, hb_st, stability, x_scale, crossing):
+    """The FRC of a traced branch: amplitudes at the output placements P (the columns of
+    ``blocks``; the very array given to ``hb.record_outputs``, so the trace's factorisations are
+    reused), ε, stability labels (Floquet on ``hb_st``), folds and warnings (``crossing``:
+    whether the branches at its branch points are traced)."""
     from rotordesign import stability as st
 
     n = branch.lam.size
     amps = np.zeros((n, len(names)))
     if names:  # one recovery per point for all locations, then all amplitudes at once
-        ph = hb.responses(branch.x, branch.lam, np.hstack(blocks))
+        ph = hb.responses(branch.x, branch.lam, P)
         cols = np.cumsum([0] + [b.shape[1] for b in blocks])
         for j, (a, b) in enumerate(zip(cols[:-1], cols[1:], strict=True)):
             amps[:, j] = orbit_amplitudes(ph[:, :, a:b])
