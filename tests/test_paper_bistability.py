@@ -324,3 +324,24 @@ def test_crossing_branch_of_the_per_axis_cubic_is_the_orbit_newmark_finds():
 
     assert newmark_from(crossing[0][0]) == pytest.approx(a_cross[0], rel=1e-2)
     assert newmark_from(primary[0][0], 1.01) == pytest.approx(a_cross[0], rel=1e-2)
+
+    # The jumps, judged over both branches: a sweep down on the primary's lower stable branch
+    # jumps up at its fold (≈ 2192 rpm) onto the loop; a sweep up on the loop jumps down at the
+    # loop's fold (≈ 2197 rpm) onto the primary; the primary's other fold (≈ 2195 rpm) has no
+    # stable side and no sweep reaches it. Reference: one Newmark step of such a sweep, 2 rpm
+    # past the fold and started from the state at the fold, lands on the other branch's stable
+    # HB amplitude there.
+    assert {f.kind for f in res.folds} == {"unstable fold", "jump-up"}
+
+    def stable_amplitudes(result, w):
+        return [
+            orbit_amplitude(hb.response(x, w, p1)) for x, s in _solutions_at(hb, result, w) if s
+        ]
+
+    jump_up = next(f for f in res.folds if f.kind == "jump-up")
+    jump_down = next(f for f in loop.folds if f.kind == "jump-down")
+    for start, fold, target in [(res, jump_up, loop), (loop, jump_down, res)]:
+        assert fold.landing == pytest.approx(stable_amplitudes(target, fold.speed)[0], rel=1e-2)
+        w = fold.speed + (2 if fold.sweep == "up" else -2) / RPM
+        lands = stable_amplitudes(target, w)
+        assert newmark_from(start.states[fold.index]) == pytest.approx(lands[0], rel=1e-2)

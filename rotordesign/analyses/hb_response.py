@@ -176,7 +176,9 @@ def summarise(result: FRC) -> dict:
         i = int(np.argmax(amp))
         w = float(result.speeds[i])
         peaks[name] = {"rpm": w * RPM, "hz": w / 2 / np.pi, "amplitude_m": float(amp[i])}
-    up, down = result.jump_speeds["up"], result.jump_speeds["down"]
+    # a sweep may jump from one branch onto another: the bands from the jumps of all of them
+    jumps = [result.jump_speeds, *(c.jump_speeds for c in result.crossing)]
+    up, down = ({round(w, 5) for j in jumps for w in j[d]} for d in ("up", "down"))  # rad/s
     speeds = result.speeds
     return {
         "status": result.status,

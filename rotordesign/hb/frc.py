@@ -21,7 +21,10 @@ SAMPLING_WARN = 1e-4  # relative AFT aliasing error above which frc warns (0.01 
 class FoldPoint:
     speed: float  # [rad/s]
     amplitude: float  # at the first requested location [m]
-    kind: str  # "jump-down" or "jump-up": what the response does when a sweep passes the fold
+    # "jump-down" / "jump-up": what the response does when a sweep passes the fold ("jump": the
+    # landing is outside the range); "unstable fold": no stable point next to it, so no sweep
+    # reaches it; "branch point": a crossing branch's turn where it meets the branch it crosses
+    kind: str
     sweep: str  # "up" if reached by increasing speed (speed maximum of the branch), else "down"
     index: int  # position in the branch arrays
     landing: float = float("nan")  # amplitude [m] the jump lands on (nan: outside the range)
@@ -52,10 +55,11 @@ class FRC:
 
     @property
     def jump_speeds(self) -> dict[str, list[float]]:
-        """Speeds [rad/s] where a sweep up / down jumps."""
+        """Speeds [rad/s] where a sweep up / down jumps (folds a sweep can reach)."""
+        jumps = [f for f in self.folds if f.kind.startswith("jump")]
         return {
-            "up": [f.speed for f in self.folds if f.sweep == "up"],
-            "down": [f.speed for f in self.folds if f.sweep == "down"],
+            "up": [f.speed for f in jumps if f.sweep == "up"],
+            "down": [f.speed for f in jumps if f.sweep == "down"],
         }
 
 
@@ -121,11 +125,8 @@ def frc(
         result = describe(branch)
         if crossing:
             others, failed = _crossing_branches(hb, branch, (w0, w1), x_scale, settings, check)
-            result = replace(
-                result,
-                crossing=tuple(describe(b) for b in others),
-                warnings=result.warnings + tuple(failed),
-            )
+            result = _with_jumps_across(result, [describe(b) for b in others])
+            result = replace(result, warnings=result.warnings + tuple(failed))
     finally:
         hb.record_outputs(None)
     return result
@@ -160,6 +161,37 @@ def _crossing_branches(hb, branch, speed_range, x_scale, settings, check):
                       lam_start=start.lam, direction=start.direction)
             )  # fmt: skip
     return traced, failed
+
+
+def _with_jumps_across(result: FRC, crossing: list[FRC]) -> FRC:
+    """``result`` with its crossing branches, every fold's jump judged over all of them (a
+    sweep may land on another branch). A crossing branch's fold next to one of its own branch
+    points is where it turns on meeting the branch it crosses (a pitchfork), not a jump: kind
+    "branch point"."""
+    curves = [result, *crossing]
+    everyone = [(c.speeds, c.amplitudes[:, 0], c.stable) for c in curves if c.locations]
+    if not everyone:
+        return replace(result, crossing=tuple(crossing))
+
+    def refold(c: FRC, own: int) -> FRC:
+        at_bp = {
+            i
+            for a, b in c.branch_points if own > 0
+            for j in np.flatnonzero((c.speeds[:-1] == a) & (c.speeds[1:] == b)) + 1
+            for i in (j - 2, j - 1, j, j + 1)  # the bracket (j − 1, j) and a point either side
+        }  # fmt: skip
+        folds = []
+        for f in c.folds:
+            if f.index in at_bp:
+                folds.append(replace(f, kind="branch point", landing=float("nan")))
+                continue
+            others = everyone[:own] + everyone[own + 1 :]
+            kind, landing = _jump(*everyone[own], f.index, others, c.stability_evaluated)
+            folds.append(replace(f, kind=kind, landing=landing))
+        return replace(c, folds=tuple(folds))
+
+    crossing = [refold(c, k + 1) for k, c in enumerate(crossing)]
+    return replace(refold(result, 0), crossing=tuple(crossing))
 
 
 def _distance(S, y: np.ndarray, branch: Branch) -> float:
@@ -210,7 +242,7 @@ def _describe(hb, branch: Branch, names, blocks, P, seen, hb_st, stability, x_sc
             landing=landing,
         )
         for f in branch.folds
-        for kind, landing in [_jump(branch.lam, primary, stable, f.index)]
+        for kind, landing in [_jump(branch.lam, primary, stable, f.index, (), hb_st is not None)]
     )
     # the AFT's aliasing error where it is largest: at the largest ε (else the largest orbit)
     i = int(np.argmax(eps.max(axis=1) if eps.size else primary)) if n else 0
@@ -260,17 +292,26 @@ def refine_peak(
     return S.split(y)[1], amp(y)
 
 
-def _jump(speeds, amps, stable, i: int) -> tuple[str, float]:
-    """Where a sweep lands past fold i: the nearest (in arclength) stable point at that speed."""
-    wf, best = speeds[i], None
-    for j in range(len(speeds) - 1):
-        if j in (i - 1, i) or (speeds[j] - wf) * (speeds[j + 1] - wf) > 0:
-            continue
-        s = (wf - speeds[j]) / (speeds[j + 1] - speeds[j]) if speeds[j + 1] != speeds[j] else 0.0
-        a = amps[j] + s * (amps[j + 1] - amps[j])
-        rank = (not (stable[j] and stable[j + 1]), abs(j - i))
-        if best is None or rank < best[0]:
-            best = (rank, a)
+def _jump(speeds, amps, stable, i: int, others=(), evaluated: bool = True) -> tuple[str, float]:
+    """Where a sweep lands past fold i: the nearest (in arclength) stable point at that speed on
+    this branch, else the stable point at that speed on another branch (``others``: (speeds,
+    amplitudes, stable) of each) nearest in amplitude. A fold with no stable point next to it is
+    reached by no sweep: ("unstable fold", nan) — unless stability was not ``evaluated``."""
+    n = len(speeds)
+    if evaluated and not (stable[max(i - 1, 0)] or stable[min(i + 1, n - 1)]):
+        return "unstable fold", float("nan")
+    wf, af = speeds[i], amps[i]
+    best = None
+    for rank0, (sp, am, st) in enumerate([(speeds, amps, stable), *others]):
+        for j in range(len(sp) - 1):
+            if (rank0 == 0 and j in (i - 1, i)) or (sp[j] - wf) * (sp[j + 1] - wf) > 0:
+                continue
+            s = (wf - sp[j]) / (sp[j + 1] - sp[j]) if sp[j + 1] != sp[j] else 0.0
+            a = am[j] + s * (am[j + 1] - am[j])
+            near = abs(j - i) if rank0 == 0 else abs(a - af)
+            rank = (not (st[j] and st[j + 1]), rank0 > 0, near)
+            if best is None or rank < best[0]:
+                best = (rank, a)
     if best is None:
         return "jump", float("nan")  # the landing branch is outside the traced range
     return ("jump-up" if best[1] > amps[i] else "jump-down"), float(best[1])

@@ -22,12 +22,16 @@ def _runs(flags: np.ndarray):
             start = i
 
 
+def _label(prefix: str | None, text: str) -> str | None:
+    return None if prefix is None else f"{prefix}{text}"
+
+
 def plot_frc(result, locations: Sequence[str] | None = None, ax=None, title: str = "",
-             label_prefix: str = "", color=None, annotate: bool = True,
+             label_prefix: str | None = "", color=None, annotate: bool = True,
              width: float = 1.0):  # fmt: skip
     """Draw the FRC of ``result`` (an :class:`rotordesign.hb.FRC`) for each location, with the
     branches crossing it at branch points (``result.crossing``) in thinner lines; ``width``
-    scales the line widths."""
+    scales the line widths, ``label_prefix=None`` leaves the curves out of the legend."""
     if ax is None:
         ax = Figure(figsize=(8, 4.8), layout="constrained").subplots()
     rpm, stable = result.speeds * RPM, np.asarray(result.stable, dtype=bool)
@@ -37,19 +41,24 @@ def plot_frc(result, locations: Sequence[str] | None = None, ax=None, title: str
         c = color or f"C{j}"
         if not evaluated:  # neither stable nor unstable: its own style, said in the legend
             ax.plot(rpm, amp, "-.", color=c, lw=1.4 * width,
-                    label=f"{label_prefix}{name} (stability not evaluated)")  # fmt: skip
+                    label=_label(label_prefix, f"{name} (stability not evaluated)"))  # fmt: skip
         for a, b, st in _runs(stable) if evaluated else ():
             lw = (1.6 if st else 1.2) * width
             ax.plot(rpm[a:b], amp[a:b], "-" if st else "--", color=c, lw=lw,
-                    label=f"{label_prefix}{name}" if a == 0 else None)  # fmt: skip
+                    label=_label(label_prefix, name) if a == 0 else None)  # fmt: skip
         for a, b in getattr(result, "branch_points", ()):  # where another branch crosses
             for i in np.flatnonzero((result.speeds[:-1] == a) & (result.speeds[1:] == b)):
                 ax.plot(
                     0.5 * (rpm[i] + rpm[i + 1]), 0.5 * (amp[i] + amp[i + 1]), "x", ms=6, color=c
                 )
         for f in result.folds:
+            if f.kind == "branch point":  # a crossing branch meeting the one it crosses: the x
+                continue
             ax.plot(f.speed * RPM, amp[f.index], "o", ms=5, mfc="none", color=c)
-            if annotate and j == 0 and np.isfinite(f.landing):
+            done = getattr(ax, "_rotordesign_jumps", set())  # one text per jump (mirror halves)
+            key = (round(f.speed * RPM, 1), round(amp[f.index], 2), f.kind)
+            if annotate and j == 0 and np.isfinite(f.landing) and key not in done:
+                ax._rotordesign_jumps = done | {key}
                 ax.annotate(
                     "", xy=(f.speed * RPM, f.landing * 1e6), xytext=(f.speed * RPM, amp[f.index]),
                     arrowprops={"arrowstyle": "->", "color": "0.3", "ls": ":"},
@@ -59,9 +68,10 @@ def plot_frc(result, locations: Sequence[str] | None = None, ax=None, title: str
                     xy=(f.speed * RPM, amp[f.index]), xytext=(6, 6 if f.sweep == "up" else -22),
                     textcoords="offset points", fontsize=8,
                 )  # fmt: skip
-    for k, other in enumerate(getattr(result, "crossing", ()), 1):  # same styles, thinner
-        plot_frc(other, locations, ax=ax, label_prefix=f"{label_prefix}crossing branch {k}: ",
-                 color=color, annotate=False, width=0.6)  # fmt: skip
+    crossing = getattr(result, "crossing", ())
+    for other in crossing:  # same colours and styles, thinner, one legend entry for all
+        plot_frc(other, locations, ax=ax, label_prefix=None, color=color, annotate=annotate,
+                 width=0.6)  # fmt: skip
     ax.set_xlabel("spin speed [rpm]")
     ax.set_ylabel("amplitude (max orbit radius) [µm]")
     ax.grid(True, alpha=0.3)
@@ -71,6 +81,8 @@ def plot_frc(result, locations: Sequence[str] | None = None, ax=None, title: str
         ax.plot([], [], "ko", mfc="none", label="fold")
         if getattr(result, "branch_points", ()):
             ax.plot([], [], "kx", label="branch point")
+    if crossing and label_prefix is not None:
+        ax.plot([], [], "k-", lw=1.0, label=f"{label_prefix}crossing branches (thin)")
     ax.legend(fontsize=8)
     if title:
         ax.set_title(title)
