@@ -78,10 +78,7 @@ def floquet_multipliers(
         phi = (4 * phi_2n - phi_n) / 3
     else:
         phi = monodromy(hb, x, speed, n_steps, method)
-    mu = np.linalg.eigvals(phi)
-    if not np.all(np.isfinite(mu)):
-        raise RuntimeError(f"non-finite Floquet multipliers at {speed * 30 / np.pi:.2f} rpm")
-    return mu
+    return _multipliers(phi, speed)
 
 
 def monodromy_pair(

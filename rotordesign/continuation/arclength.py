@@ -149,7 +149,7 @@ def orientation(J: np.ndarray, t: np.ndarray) -> float:
     return float(np.sign(np.linalg.det(np.vstack([J, t]))))
 
 
-def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+def segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
     """Distance from p to the segment [a, b]."""
     d = b - a
     s = np.clip((p - a) @ d / (d @ d), 0.0, 1.0) if d @ d > 0 else 0.0
@@ -302,7 +302,7 @@ def trace(
         if o != orient and orient != 0:
             branch_points.append(len(ys))
         orient = o
-        if len(ys) > 4 and _segment_distance(y_start, y, y_new) < 0.5 * h:
+        if len(ys) > 4 and segment_distance(y_start, y, y_new) < 0.5 * h:
             ys.append(y_start)  # back at the start: a closed curve, e.g. between two branch points
             ts.append(ts[0])
             status = Status.CLOSED

@@ -62,6 +62,7 @@ def crossing_starts(
     t2 /= np.linalg.norm(t2)
     h = 0.5 * np.linalg.norm(yb - ya) if offset is None else offset
     x_bp, lam_bp = S.split(y_bp)
+    ratio = float(sv[-1] / sv[0]) if sv[0] else 0.0
     starts = []
     for sign in (1.0, -1.0):
         out = S.correct(y_bp + sign * h * t2, t2, settings)
@@ -71,7 +72,6 @@ def crossing_starts(
         away = S.tangent(out[1], y - y_bp)
         x, lam = S.split(y)
         dx, dlam = S.split(away)
-        ratio = float(sv[-1] / sv[0]) if sv[0] else 0.0
         starts.append(CrossingStart(x, lam, np.append(dx, dlam), (x_bp, lam_bp), ratio))
     return starts
 

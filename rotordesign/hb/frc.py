@@ -53,6 +53,12 @@ class FRC:
     def amplitude(self, location: str) -> np.ndarray:
         return self.amplitudes[:, self.locations.index(location)]
 
+    def branch_point_indices(self) -> list[int]:
+        """For each branch point, the index j of the point after it (it lies between j − 1, j)."""
+        s = self.speeds
+        return [int(j) + 1 for a, b in self.branch_points
+                for j in np.flatnonzero((s[:-1] == a) & (s[1:] == b))]  # fmt: skip
+
     @property
     def jump_speeds(self) -> dict[str, list[float]]:
         """Speeds [rad/s] where a sweep up / down jumps (folds a sweep can reach)."""
@@ -97,8 +103,8 @@ def frc(
     seen: dict[bytes, dict[str, float]] = {}  # ε of every point the check saw, by state
 
     def check(x: np.ndarray, w: float) -> str | None:
-        seen[x.tobytes()] = m = hb.max_measures(x)
-        for name, value in m.items():
+        measures = seen[x.tobytes()] = hb.max_measures(x)
+        for name, value in measures.items():
             if value >= eps_limit:
                 return (
                     f"{name}: ε = {value:.4f} ≥ limit {eps_limit:g} at {w * RPM:.1f} rpm; "
@@ -174,12 +180,9 @@ def _with_jumps_across(result: FRC, crossing: list[FRC]) -> FRC:
         return replace(result, crossing=tuple(crossing))
 
     def refold(c: FRC, own: int) -> FRC:
-        at_bp = {
-            i
-            for a, b in c.branch_points if own > 0
-            for j in np.flatnonzero((c.speeds[:-1] == a) & (c.speeds[1:] == b)) + 1
-            for i in (j - 2, j - 1, j, j + 1)  # the bracket (j − 1, j) and a point either side
-        }  # fmt: skip
+        at_bp = {  # the bracket (j − 1, j) of each branch point and a point either side
+            i for j in (c.branch_point_indices() if own > 0 else ()) for i in range(j - 2, j + 2)
+        }
         folds = []
         for f in c.folds:
             if f.index in at_bp:
@@ -196,12 +199,12 @@ def _with_jumps_across(result: FRC, crossing: list[FRC]) -> FRC:
 
 def _distance(S, y: np.ndarray, branch: Branch) -> float:
     """Distance (scaled) from y to the polyline of ``branch``'s points."""
-    from rotordesign.continuation.arclength import _segment_distance
+    from rotordesign.continuation.arclength import segment_distance
 
     Y = np.column_stack([branch.x / S.xs, branch.lam / S.ls])
     if len(Y) == 1:
         return float(np.linalg.norm(y - Y[0]))
-    return min(_segment_distance(y, a, b) for a, b in zip(Y[:-1], Y[1:], strict=True))
+    return min(segment_distance(y, a, b) for a, b in zip(Y[:-1], Y[1:], strict=True))
 
 
 def _describe(hb, branch: Branch, names, blocks, P, seen, hb_st, stability, x_scale, crossing):

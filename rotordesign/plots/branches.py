@@ -46,11 +46,8 @@ def plot_frc(result, locations: Sequence[str] | None = None, ax=None, title: str
             lw = (1.6 if st else 1.2) * width
             ax.plot(rpm[a:b], amp[a:b], "-" if st else "--", color=c, lw=lw,
                     label=_label(label_prefix, name) if a == 0 else None)  # fmt: skip
-        for a, b in getattr(result, "branch_points", ()):  # where another branch crosses
-            for i in np.flatnonzero((result.speeds[:-1] == a) & (result.speeds[1:] == b)):
-                ax.plot(
-                    0.5 * (rpm[i] + rpm[i + 1]), 0.5 * (amp[i] + amp[i + 1]), "x", ms=6, color=c
-                )
+        for i in result.branch_point_indices():  # where another branch crosses: mid-bracket
+            ax.plot(0.5 * (rpm[i - 1] + rpm[i]), 0.5 * (amp[i - 1] + amp[i]), "x", ms=6, color=c)
         for f in result.folds:
             if f.kind == "branch point":  # a crossing branch meeting the one it crosses: the x
                 continue
