@@ -294,13 +294,10 @@ def test_paper_rotor_hb_matches_newmark_steady_states():
     names = ("support1", "support2", "support3")
     outputs = np.hstack([rotor.support_placement(n) for n in names])
     hb = HarmonicBalance(system, 3)
-    n = system.n_dof
     for rpm in (2100.0, 2700.0, 3300.0, 3900.0, 4600.0):
         w = rpm * np.pi / 30
         x = hb.solve(w)
-        P = hb.response(x, w, np.eye(n))  # full-model phasors (H+1 × n)
-        h = np.arange(P.shape[0])[:, None]
-        q0, v0 = P.sum(axis=0).real, (1j * h * w * P).sum(axis=0).real
+        q0, v0 = hb.initial_state(x, w)
         ss = steady_state(system, w, outputs, q0=q0, v0=v0)
         assert ss.converged
         amp_hb = [orbit_amplitude(hb.response(x, w, rotor.support_placement(m))) for m in names]

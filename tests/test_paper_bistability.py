@@ -63,6 +63,16 @@ def _solutions_at(hb, res, w):
     return out
 
 
+def _newmark_amplitude(hb, x, w, placement, scale, options) -> float:
+    """Newmark steady-state amplitude at ``placement``, started from the HB state x (scaled)."""
+    from rotordesign.integrate.steady_state import steady_state
+
+    q0, v0 = hb.initial_state(x, w)
+    ss = steady_state(hb.system, w, placement, q0=q0 * scale, v0=v0 * scale, options=options)
+    assert ss.converged and ss.period == 1
+    return float(ss.amplitudes[0])
+
+
 def test_window_has_two_folds_and_an_unstable_middle_branch(window):
     """Reference: a fold pair bounds three coexisting solutions, the middle one a saddle
     (Floquet multiplier > 1), the outer two stable — the standard fold-pair structure."""
@@ -83,12 +93,11 @@ def test_newmark_reaches_both_stable_hb_states_and_leaves_the_middle(window):
     method. Started from each stable HB state inside the window it stays there (amplitude at
     support 1 within 1 % of HB); started 1 % off the unstable middle state it leaves it for one of
     the two stable states."""
-    from rotordesign.integrate.steady_state import SteadyStateOptions, steady_state
+    from rotordesign.integrate.steady_state import SteadyStateOptions
 
     rotor, system, hb, res = window
     w = 0.5 * sum(f.speed for f in res.folds)
     p1 = rotor.support_placement("support1")
-    n = system.n_dof
     sols = _solutions_at(hb, res, w)
     amps = [orbit_amplitude(hb.response(x, w, p1)) for x, _ in sols]
     order = np.argsort(amps)
@@ -97,12 +106,7 @@ def test_newmark_reaches_both_stable_hb_states_and_leaves_the_middle(window):
     assert a_hi > 1.3 * a_lo  # two clearly distinct stable states
 
     def newmark_from(x, scale=1.0):
-        P = hb.response(x, w, np.eye(n))  # full-model phasors (H+1 × n)
-        h = np.arange(P.shape[0])[:, None]
-        q0, v0 = P.sum(axis=0).real * scale, (1j * h * w * P).sum(axis=0).real * scale
-        ss = steady_state(system, w, p1, q0=q0, v0=v0, options=SteadyStateOptions(tol=1e-6))
-        assert ss.converged and ss.period == 1
-        return float(ss.amplitudes[0])
+        return _newmark_amplitude(hb, x, w, p1, scale, SteadyStateOptions(tol=1e-6))
 
     assert newmark_from(lo[0]) == pytest.approx(a_lo, rel=1e-2)
     assert newmark_from(hi[0]) == pytest.approx(a_hi, rel=1e-2)
@@ -294,7 +298,7 @@ def test_crossing_branch_of_the_per_axis_cubic_is_the_orbit_newmark_finds():
     stable at 2160 rpm. Reference: Newmark (rotordesign.integrate, 128 steps/rev) started 1 %
     off the unstable primary state leaves it and settles on the crossing branch's amplitude, and
     started on the crossing state stays there (both within 1 %)."""
-    from rotordesign.integrate.steady_state import SteadyStateOptions, steady_state
+    from rotordesign.integrate.steady_state import SteadyStateOptions
     from rotordesign.model.assembly import assemble, rotor_system
     from rotordesign.model.yaml_io import load_model
 
@@ -308,19 +312,14 @@ def test_crossing_branch_of_the_per_axis_cubic_is_the_orbit_newmark_finds():
     loop = res.crossing[0]
     assert loop.status == "CLOSED"
     w = 2160 / RPM
-    primary = [(x, s) for x, s in _solutions_at(hb, res, w)]
-    crossing = [(x, s) for x, s in _solutions_at(hb, loop, w)]
+    primary = _solutions_at(hb, res, w)
+    crossing = _solutions_at(hb, loop, w)
     assert [s for _, s in primary] == [False] and all(s for _, s in crossing)
     a_cross = [orbit_amplitude(hb.response(x, w, p1)) for x, _ in crossing]
     assert max(a_cross) > 1.2 * orbit_amplitude(hb.response(primary[0][0], w, p1))
 
-    def newmark_from(x, scale=1.0):
-        P = hb.response(x, w, np.eye(system.n_dof))
-        h = np.arange(P.shape[0])[:, None]
-        q0, v0 = P.sum(axis=0).real * scale, (1j * h * w * P).sum(axis=0).real * scale
-        ss = steady_state(system, w, p1, q0=q0, v0=v0, options=SteadyStateOptions())  # 1e-5
-        assert ss.converged and ss.period == 1
-        return float(ss.amplitudes[0])
+    def newmark_from(x, scale=1.0):  # at the current w; default tolerance 1e-5
+        return _newmark_amplitude(hb, x, w, p1, scale, SteadyStateOptions())
 
     assert newmark_from(crossing[0][0]) == pytest.approx(a_cross[0], rel=1e-2)
     assert newmark_from(primary[0][0], 1.01) == pytest.approx(a_cross[0], rel=1e-2)

@@ -295,6 +295,12 @@ class HarmonicBalance:
             [self._lin.recover(h, speed, self.B, Fh[h], P) for h in range(self.n_harmonics + 1)]
         )
 
+    def initial_state(self, x: np.ndarray, speed: float) -> tuple[np.ndarray, np.ndarray]:
+        """(q, q') of the full model at t = 0 on the HB orbit: a time integrator's start on it."""
+        Q = self.response(x, speed, np.eye(self.system.n_dof))  # (H+1, n) phasors
+        h = np.arange(Q.shape[0])[:, None]
+        return Q.real.sum(axis=0), (1j * h * speed * Q).real.sum(axis=0)
+
     def responses(self, X: np.ndarray, speeds: np.ndarray, placement: np.ndarray) -> np.ndarray:
         """:meth:`response` of many points (p × H+1 × m); one batched product where the
         transfers were recorded (see :meth:`record_outputs`), a solve per point elsewhere."""

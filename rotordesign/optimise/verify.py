@@ -126,10 +126,7 @@ def _newmark(hb: HarmonicBalance, res: FRC, i: int, name, placement, progress) -
         note = f"Newmark not available ({err})"
         return {"newmark_m": None, "newmark_rel_error": None, "newmark_note": note}
     w, x = float(res.speeds[i]), res.states[i]
-    n = hb.system.n_dof
-    Q = hb.response(x, w, np.eye(n))  # (H+1, n) phasors of the full state
-    h = np.arange(Q.shape[0])[:, None]
-    q0, v0 = Q.real.sum(axis=0), (1j * h * w * Q).real.sum(axis=0)
+    q0, v0 = hb.initial_state(x, w)
     opts = SteadyStateOptions(steps_per_revolution=128, tol=1e-6, max_revolutions=200)
     try:
         ss = steady_state(hb.system, w, placement, options=opts, q0=q0, v0=v0)
