@@ -196,6 +196,12 @@ def find_bifurcations(
         add(BRANCH_POINT, yb, mu, j, sides(j - 1, j))
     folds = [f.index for f in branch.folds]
     for a, b in zip(idx[:-1], idx[1:], strict=True):
+        turns = sum(a < i < b for i in folds) + sum(a < j <= b for j in bps)
+        if turns == 1 and abs(count[a] - count[b]) == 1:
+            # a fold or branch point has a real multiplier exactly at +1 (reported above): it
+            # is the one crossing of the count's change, and locating it again on |μ| − 1
+            # (regula falsi, a monodromy per iterate) would only find it once more
+            continue
         m = min(count[a], count[b]) + 1
         while m <= max(count[a], count[b]):
             n = steps_near(a, b)

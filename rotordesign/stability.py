@@ -34,13 +34,14 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
+import casadi as ca
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spl
 
 from rotordesign.hb.fourier import basis_matrix
 from rotordesign.hb.residual import HarmonicBalance
-from rotordesign.hb.sampled import law_jacobians
+from rotordesign.hb.sampled import Buffered, law_jacobians
 
 DENSE_LIMIT = 60
 
@@ -172,8 +173,7 @@ def monodromy(
 def _monodromy_dense(system, B, dfdu, dfdv, speed, h):
     """Small models: all step matrices at once (batched solves), multiplied as a binary tree."""
     n = system.n_dof
-    M, K = sp.csc_matrix(system.M).toarray(), sp.csc_matrix(system.stiffness(speed)).toarray()
-    C0 = sp.csc_matrix(system.damping(speed)).toarray()
+    M, K, C0 = _dense(system.M), _dense(system.stiffness(speed)), _dense(system.damping(speed))
     Kt = K - np.einsum("ia,jab,kb->jik", B, dfdu, B)
     Ct = C0 - np.einsum("ia,jab,kb->jik", B, dfdv, B)
     S = M + 0.5 * h * Ct[1:] + 0.25 * h * h * Kt[1:]
@@ -188,8 +188,7 @@ def _monodromy_exponential(system, B, dfdu, dfdv, speed, h):
     import scipy.linalg as sl
 
     n = system.n_dof
-    M, K = sp.csc_matrix(system.M).toarray(), sp.csc_matrix(system.stiffness(speed)).toarray()
-    C0 = sp.csc_matrix(system.damping(speed)).toarray()
+    M, K, C0 = _dense(system.M), _dense(system.stiffness(speed)), _dense(system.damping(speed))
     Kt = K - np.einsum("ia,jab,kb->jik", B, dfdu, B)
     Ct = C0 - np.einsum("ia,jab,kb->jik", B, dfdv, B)
     A = np.zeros((Kt.shape[0], 2 * n, 2 * n))
@@ -217,8 +216,7 @@ def _monodromy_etd(system, B, dfdu, dfdv, speed, h, levels: int = 0, chain: bool
 
     n, k = system.n_dof, B.shape[1]
     m = 2 * n
-    dense = lambda A: sp.csc_matrix(A).toarray()  # noqa: E731
-    M, K, C0 = dense(system.M), dense(system.stiffness(speed)), dense(system.damping(speed))
+    M, K, C0 = _dense(system.M), _dense(system.stiffness(speed)), _dense(system.damping(speed))
     du_bar, dv_bar = dfdu[:-1].mean(axis=0), dfdv[:-1].mean(axis=0)  # nodes 0..N−1: one period
     Minv = np.linalg.solve(M, np.hstack([K - B @ du_bar @ B.T, C0 - B @ dv_bar @ B.T, B]))
     X = np.zeros((m + 2 * k, m + 2 * k))  # h [[A₀, P, 0], [0, 0, I/h], [0, 0, 0]]
@@ -253,8 +251,14 @@ def _etd_steps(Ex, step, h, Q, R, m, k, chain: bool = True):
     n_steps = Q.shape[0] - 1
     A = E + ((W1 @ Q[:-1]).reshape(n_steps * m, 2 * k) @ R).reshape(n_steps, m, m)
     RA = np.tensordot(R, A, axes=(1, 1))  # (2k, steps, m)
-    steps = A + np.einsum("nia,anj->nij", W2 @ gain, RA, optimize=True)
+    steps = A + np.matmul(W2 @ gain, RA.transpose(1, 0, 2))  # (einsum's path search: ~50 µs)
     return _chain(steps) if chain else steps
+
+
+def _dense(A) -> np.ndarray:
+    """A as a dense array: a sparse round trip costs ~0.1 ms, as much as a small model's step
+    maps, and a monodromy needs three."""
+    return A.toarray() if sp.issparse(A) else np.asarray(A, dtype=float)
 
 
 def _chain(A: np.ndarray) -> np.ndarray:
@@ -272,17 +276,47 @@ def _linearisation(hb: HarmonicBalance, x: np.ndarray, speed: float, tau: np.nda
     if k == 0:
         z = np.zeros((tau.size, 0, 0))
         return z, z
-    E = basis_matrix(hb.n_harmonics, tau)
+    E = _basis_at(hb.n_harmonics, tau)
     coef = x.reshape(hb.basis.n_coef, k)
     u, v = E @ coef, (2 * np.pi / period(hb, speed)) * (E @ (hb.basis.d_tau @ coef))
     N, system = tau.size, hb.system
     du, dv = np.zeros((N, k, k)), np.zeros((N, k, k))  # block diagonal: one block per element
     for e, sl in zip(system.nonlinear, system.local_slices(), strict=True):
-        ju, jv = law_jacobians(e.law.function, N)(u[:, sl].T, v[:, sl].T, e.params)
+        P = np.broadcast_to(e.params[:, None], (e.params.size, N))  # mapped: one per sample
+        ju, jv = _law_jacobians(e.law.function, N)(u[:, sl].T, v[:, sl].T, P)
         m = sl.stop - sl.start  # (m, N·m) = N blocks side by side → (N, m, m)
-        du[:, sl, sl] = np.asarray(ju).reshape(m, N, m).transpose(1, 0, 2)
-        dv[:, sl, sl] = np.asarray(jv).reshape(m, N, m).transpose(1, 0, 2)
+        du[:, sl, sl] = ju.reshape(m, N, m).transpose(1, 0, 2)
+        dv[:, sl, sl] = jv.reshape(m, N, m).transpose(1, 0, 2)
     return du, dv
+
+
+# A monodromy is evaluated at a few dozen points per branch with the same samples each time:
+# the basis at the sample times and the laws' buffered Jacobian Functions are built once (a
+# plain CasADi call costs ~50–150 µs, the buffered one ~5 µs; see hb/sampled.py).
+_BASES: dict[tuple[int, bytes], np.ndarray] = {}
+_JACOBIANS: dict[tuple[int, int], tuple] = {}
+
+
+def _basis_at(n_harmonics: int, tau: np.ndarray) -> np.ndarray:
+    key = (n_harmonics, tau.tobytes())
+    E = _BASES.get(key)
+    if E is None:
+        if len(_BASES) > 64:
+            _BASES.clear()
+        E = _BASES[key] = basis_matrix(n_harmonics, tau)
+    return E
+
+
+def _law_jacobians(f, n: int) -> Buffered:
+    hit = _JACOBIANS.get((id(f), n))
+    if hit is None or hit[0] is not f:  # f kept alive, so its id is not reused meanwhile
+        if len(_JACOBIANS) > 64:
+            _JACOBIANS.clear()
+        g = law_jacobians(f, n)
+        args = g.sx_in() if g.is_a("SXFunction") else g.mx_in()
+        dense = ca.Function("dense_jacobians", args, [ca.densify(o) for o in g(*args)])
+        hit = _JACOBIANS[id(f), n] = (f, Buffered(dense))  # dense: a fixed (m, N·m) layout
+    return hit[1]
 
 
 @dataclass(frozen=True)

@@ -260,3 +260,25 @@ def test_a_closed_branch_ends_where_it_started():
     assert br.status == Status.CLOSED and [f.kind for f in br.folds] == ["max", "min"]
     assert np.allclose(br.x[:, 0] ** 2 + br.lam**2, 1.0, atol=1e-9)
     assert (br.x[-1, 0], br.lam[-1]) == (br.x[0, 0], br.lam[0])
+
+
+def test_chord_tolerance_sets_the_step_from_the_curvature():
+    """On the unit circle (curvature 1 in these scales) a chord of length h lies h²/8 from the
+    arc at its middle (elementary geometry): with ``chord_tol`` δ every chord's sagitta stays at
+    δ, and the steps are the √(8δ) that gives, not smaller ones."""
+    delta = 1e-3
+    settings = Settings(step=0.01, step_max=0.5, chord_tol=delta)
+    br = trace(Circle(), np.array([1.0]), (-2.0, 2.0), 1.0, lam_scale=1.0, settings=settings,
+               lam_start=0.0)  # fmt: skip
+    assert br.status == Status.CLOSED
+    y = np.column_stack([br.x[:, 0], br.lam])[:-1]  # the last point: the start, closing the loop
+    mid = 0.5 * (y[1:] + y[:-1])
+    sagitta = 1.0 - np.linalg.norm(mid, axis=1)
+    chords = np.linalg.norm(np.diff(y, axis=0), axis=1)
+    assert sagitta.max() < 1.1 * delta
+    assert np.median(chords) > 0.95 * np.sqrt(8 * delta)
+    # without it the same settings take step_max-limited steps of 0.5: sagitta ≈ 0.03
+    coarse = trace(Circle(), np.array([1.0]), (-2.0, 2.0), 1.0, lam_scale=1.0,
+                   settings=Settings(step=0.01, step_max=0.5), lam_start=0.0)  # fmt: skip
+    yc = np.column_stack([coarse.x[:, 0], coarse.lam])
+    assert (1.0 - np.linalg.norm(0.5 * (yc[1:] + yc[:-1]), axis=1)).max() > 10 * delta

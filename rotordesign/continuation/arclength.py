@@ -70,6 +70,10 @@ class Settings:
     fix_lam_above: float = 0.05  # |t_λ| from which the corrector holds λ (> 1: always Keller's)
     fix_lam_reach: float = 0.25  # ... if it lands within this × step of the predicted point
     reach: float = 0.5  # any corrected point farther than this × step from the prediction: reject
+    # largest sagitta of a step (scaled units): the next step is kept ≤ √(8 chord_tol / κ), κ the
+    # curvature of the last one, so a polyline through the points stays within chord_tol of the
+    # branch, with long steps where it is straight (inf: steps set by step_max and the corrector)
+    chord_tol: float = math.inf
 
 
 @dataclass(frozen=True)
@@ -175,6 +179,17 @@ def _arange(n: int) -> np.ndarray:
     if a is None:
         a = _ARANGE[n] = np.arange(n, dtype=np.int32)
     return a
+
+
+def curvature_step(t0: np.ndarray, t1: np.ndarray, chord: float, settings: Settings) -> float:
+    """The step whose sagitta κ h² / 8 is ``settings.chord_tol`` on a curve of the curvature
+    κ = (angle between the unit tangents t0, t1) / chord of the last step; within
+    [step_min, step_max]."""
+    turn = math.acos(min(max(float(t0 @ t1), -1.0), 1.0))
+    if turn == 0.0:
+        return settings.step_max
+    h = math.sqrt(8.0 * settings.chord_tol * chord / turn)
+    return min(max(h, settings.step_min), settings.step_max)
 
 
 def segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
@@ -341,11 +356,13 @@ def trace(
         if on_point is not None:
             on_point(lam_new)
         last = (y, t)
-        y, t = y_new, t_new
+        y, t, chord = y_new, t_new, float(np.linalg.norm(y_new - y))
         if it <= settings.fast_iter:
             h = min(h * settings.grow, settings.step_max)
         elif it > settings.max_iter // 2:
             h = max(h * settings.shrink, settings.step_min)
+        if math.isfinite(settings.chord_tol) and chord > 0:
+            h = min(h, curvature_step(last[1], t, chord, settings))
     Y = np.array(ys)
     return Branch(
         x=Y[:, :-1] * S.xs,
