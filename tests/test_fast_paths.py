@@ -14,7 +14,7 @@ import scipy.sparse as sp
 
 from rotordesign import stability as st
 from rotordesign.analyses import modal, tracking
-from rotordesign.continuation.arclength import orientation
+from rotordesign.continuation.arclength import Scaled, orientation
 from rotordesign.hb.residual import HarmonicBalance
 from rotordesign.model.assembly import assemble, rotor_system
 from rotordesign.model.yaml_io import load_model
@@ -92,6 +92,20 @@ def test_orientation_is_the_sign_of_the_determinant():
         for _ in range(50):
             J, t = rng.normal(size=(n, n + 1)), rng.normal(size=n + 1)
             assert orientation(J, t) == np.sign(np.linalg.det(np.vstack([J, t])))
+
+
+def test_oriented_tangent_gives_the_tangent_and_the_sign_of_its_determinant():
+    """Reference: numpy's null space (SVD) of J for the tangent and numpy's det of [J; tᵀ]
+    for the sign that continuation reads off the tangent solve's LU."""
+    rng = np.random.default_rng(5)
+    S = Scaled(None, 1.0, 1.0, 1.0)
+    for n in range(1, 9):
+        for _ in range(50):
+            J, p = rng.normal(size=(n, n + 1)), rng.normal(size=n + 1)
+            t, sign = S.oriented_tangent(J, p)
+            null = np.linalg.svd(J)[2][-1]
+            assert np.allclose(t, null * np.sign(null @ p), atol=1e-9) and t @ p > 0
+            assert sign == np.sign(np.linalg.det(np.vstack([J, t])))
 
 
 def test_tracked_campbell_equals_a_fresh_solve_per_speed(paper, monkeypatch):

@@ -122,11 +122,22 @@ class Scaled:
         return R / self.rs, J
 
     def tangent(self, J: np.ndarray, previous: np.ndarray) -> np.ndarray:
+        return self.oriented_tangent(J, previous)[0]
+
+    def oriented_tangent(self, J: np.ndarray, previous: np.ndarray) -> tuple[np.ndarray, float]:
+        """The unit tangent t (J t = 0, t · previous > 0) and the sign of det [J; tᵀ].
+
+        v = [J; pᵀ]⁻¹ e solves J v = 0 with p · v = 1, and [J; vᵀ] = [J; pᵀ] + e (v − p)ᵀ, so
+        det [J; vᵀ] = det [J; pᵀ] (1 + (v − p) · v) = det [J; pᵀ] |v|²: the sign is read off the
+        LU of this solve (what :func:`orientation` would factorise again), and t = v / |v|.
+        """
         A, b = np.empty((J.shape[0] + 1, J.shape[1])), np.zeros(J.shape[0] + 1)
         A[:-1], A[-1], b[-1] = J, previous, 1.0
-        t = solve_small(A, b)
-        t /= math.sqrt(float(t @ t))
-        return t if t @ previous > 0 else -t
+        lu, piv, v, info = lapack.dgesv(A, b)
+        if info > 0:
+            raise np.linalg.LinAlgError(f"singular bordered system (dgesv info = {info})")
+        norm = math.sqrt(float(v @ v))
+        return v / norm if v @ previous > 0 else -v / norm, _lu_sign(lu, piv)
 
     def correct(self, y_pred: np.ndarray, t: np.ndarray, settings: Settings):
         """Newton on [R(y); tᵀ(y − y_pred)] = 0. Returns (y, J, iterations) or None.
@@ -142,7 +153,7 @@ class Scaled:
                 R, J = self.eval(y)
             except (RuntimeError, ValueError, np.linalg.LinAlgError):
                 return None
-            res = float(np.max(np.abs(R), initial=0.0))
+            res = float(np.abs(R).max()) if R.size else 0.0
             if not (math.isfinite(res) and math.isfinite(float(J.sum()))):  # NaN/inf propagate
                 return None
             if res < settings.tol or (stalled and res < 10 * settings.tol):
@@ -153,7 +164,7 @@ class Scaled:
             if not math.isfinite(float(dy.sum())):
                 return None
             y = y + dy
-            stalled = np.max(np.abs(dy)) < 1e-3 * settings.tol**0.5
+            stalled = float(np.abs(dy).max()) < 1e-3 * settings.tol**0.5
         return None
 
 
@@ -161,12 +172,18 @@ def orientation(J: np.ndarray, t: np.ndarray) -> float:
     """Sign of det [J; tᵀ]. Along a branch with its tangent kept continuous it keeps its sign
     through folds and flips at simple branch points (Allgower & Georg, Numerical Continuation
     Methods, §8.1). From LAPACK's LU directly (the sign of the pivots' product and of the row
-    permutation): a third of numpy's det, which matters once per continuation step."""
+    permutation): a third of numpy's det. (``trace`` has it from its tangent solve instead:
+    :meth:`Scaled.oriented_tangent`.)"""
     A = np.empty((J.shape[0] + 1, J.shape[1]), order="F")
     A[:-1], A[-1] = J, t
     lu, piv, info = lapack.dgetrf(A, overwrite_a=True)
     if info > 0:  # an exactly zero pivot: det = 0
         return 0.0
+    return _lu_sign(lu, piv)
+
+
+def _lu_sign(lu: np.ndarray, piv: np.ndarray) -> float:
+    """Sign of the determinant from LAPACK's LU: pivots' signs and the row swaps."""
     negative = np.count_nonzero(np.diagonal(lu) < 0) + np.count_nonzero(piv != _arange(piv.size))
     return -1.0 if negative % 2 else 1.0
 
@@ -190,6 +207,17 @@ def curvature_step(t0: np.ndarray, t1: np.ndarray, chord: float, settings: Setti
         return settings.step_max
     h = math.sqrt(8.0 * settings.chord_tol * chord / turn)
     return min(max(h, settings.step_min), settings.step_max)
+
+
+def _distance(a: np.ndarray, b: np.ndarray) -> float:
+    d = a - b
+    return math.sqrt(float(d @ d))
+
+
+def _near_segment(p: np.ndarray, a: np.ndarray, b: np.ndarray, length: float, r: float) -> bool:
+    """Whether p lies within r of the segment [a, b] of that length; most calls (a branch far
+    from its start) are settled by |p − a| − length > r without the projection."""
+    return _distance(p, a) - length <= r and segment_distance(p, a, b) < r
 
 
 def segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
@@ -282,8 +310,8 @@ def trace(
     ref = np.append(np.zeros(x.size), np.sign(lam1 - lam0) or 1.0)
     if direction is not None:
         ref = S.join(direction[:-1], direction[-1])
-    t = S.tangent(J0, ref)
-    orient, branch_points = orientation(J0, t), []
+    t, orient = S.oriented_tangent(J0, ref)
+    branch_points = []
     ys, ts, folds = [y], [t], []
     h, status, message, total_it = settings.step, Status.MAX_STEPS, "", 0
     last = None  # (y, t) of the previous accepted point: the predictor's Hermite cubic
@@ -297,15 +325,15 @@ def trace(
         out = None
         if abs(t[-1]) >= settings.fix_lam_above:
             out = S.correct(y_pred, e_lam, settings)
-            if out is not None and np.linalg.norm(out[0] - y_pred) > settings.fix_lam_reach * h:
+            if out is not None and _distance(out[0], y_pred) > settings.fix_lam_reach * h:
                 out = None  # far along λ = const: maybe another branch; take Keller's plane
         if out is None:
             out = S.correct(y_pred, t, settings)
-            if out is not None and np.linalg.norm(out[0] - y_pred) > settings.reach * h:
+            if out is not None and _distance(out[0], y_pred) > settings.reach * h:
                 out = None  # Newton travelled far on the plane: maybe another branch; shrink
         if out is not None:
             y_new, J_new, it = out
-            t_new = S.tangent(J_new, t)
+            t_new, o = S.oriented_tangent(J_new, t)  # o: flips at a branch point, not a fold
             if t_new @ t < np.cos(np.radians(settings.max_turn_deg)):
                 out = None
         if out is None:
@@ -316,7 +344,7 @@ def trace(
                 break
             continue
         total_it += it
-        lam_new = S.split(y_new)[1]
+        lam_new, chord_new = S.split(y_new)[1], _distance(y_new, y)
         if lam_new > hi or lam_new < lo:  # land on the bound at fixed λ, then stop
             bound = hi if lam_new > hi else lo
             frac = (bound - S.split(y)[1]) / (lam_new - S.split(y)[1])
@@ -342,11 +370,10 @@ def trace(
             folds.append(Fold(len(ys), *S.split(yf), "max" if t[-1] > 0 else "min"))
             ys.append(yf)
             ts.append(tf)
-        o = orientation(J_new, t_new)  # flips at a simple branch point, not at a fold
         if o != orient and orient != 0:
             branch_points.append(len(ys))
         orient = o
-        if len(ys) > 4 and segment_distance(y_start, y, y_new) < 0.5 * h:
+        if len(ys) > 4 and _near_segment(y_start, y, y_new, chord_new, 0.5 * h):
             ys.append(y_start)  # back at the start: a closed curve, e.g. between two branch points
             ts.append(ts[0])
             status = Status.CLOSED
@@ -356,7 +383,7 @@ def trace(
         if on_point is not None:
             on_point(lam_new)
         last = (y, t)
-        y, t, chord = y_new, t_new, float(np.linalg.norm(y_new - y))
+        y, t, chord = y_new, t_new, chord_new
         if it <= settings.fast_iter:
             h = min(h * settings.grow, settings.step_max)
         elif it > settings.max_iter // 2:
