@@ -31,7 +31,10 @@ def _laws(system: SecondOrderSystem) -> tuple:
 def law_samples(system: SecondOrderSystem, n: int, kind: str) -> ca.Function:
     """The stacked force laws mapped over n samples, (U, V, P) with U, V (k × n), P the stacked
     parameters (not repeated). ``kind``: "f" → f (k × n); "jac" → f, ∂f/∂u, ∂f/∂v (k × n·k, the
-    samples' k × k blocks side by side); "param" → ∂f/∂P (k × n·n_p). Built once per laws and n."""
+    samples' k × k blocks side by side); "param" → ∂f/∂P (k × n·n_p). "residual" takes
+    (U, V̂, P, Ω) with V = Ω V̂ (V̂ = E' X) and gives f, ∂f/∂v V̂ (k × n), ∂f/∂u, Ω ∂f/∂v
+    (k × n·k): what :meth:`SampledAFT.parts` needs with no NumPy scaling after the call. Built once
+    per laws and n."""
     laws = _laws(system)
     key = (tuple((id(f), m) for f, m, _ in laws), n, kind)
     hit = _CACHE.get(key)
@@ -44,13 +47,21 @@ def law_samples(system: SecondOrderSystem, n: int, kind: str) -> ca.Function:
         parts.append(f(u[i : i + kl], v[i : i + kl], p[j : j + m]))
         i, j = i + kl, j + m
     force = ca.vertcat(*parts)
-    outs = {
-        "f": [force],
-        "jac": [force, ca.jacobian(force, u), ca.jacobian(force, v)],
-        "param": [ca.jacobian(force, p)],
-    }[kind]
-    sample = ca.Function("law_sample", [u, v, p], [ca.densify(o) for o in outs], {"cse": True})
-    mapped = sx_expanded(sample.map(n, [False, False, True], [False] * len(outs)))
+    ins, repeated = [u, v, p], [False, False, True]
+    if kind == "residual":  # v = Ω v̂: the law sees V = Ω V̂; Ω and P are not mapped
+        vh, w = ca.SX.sym("vh", k), ca.SX.sym("w")
+        force = ca.substitute(force, v, w * vh)
+        dv = ca.substitute(ca.jacobian(ca.vertcat(*parts), v), v, w * vh)
+        outs = [force, dv @ vh, ca.jacobian(force, u), w * dv]
+        ins, repeated = [u, vh, p, w], [False, False, True, True]
+    else:
+        outs = {
+            "f": [force],
+            "jac": [force, ca.jacobian(force, u), ca.jacobian(force, v)],
+            "param": [ca.jacobian(force, p)],
+        }[kind]
+    sample = ca.Function("law_sample", ins, [ca.densify(o) for o in outs], {"cse": True})
+    mapped = sx_expanded(sample.map(n, repeated, [False] * len(outs)))
     if len(_CACHE) > 64:
         _CACHE.clear()
     _CACHE[key] = (laws, mapped)
@@ -79,6 +90,12 @@ class SampledAFT:
         c, a, d, b = np.meshgrid(*(np.arange(m) for m in (nc, k, nc, k)), indexing="ij")
         self._gather = ((c * nc + d) * k * k + b * k + a).reshape(nc * k, nc * k)
         self._calls: dict[str, tuple] = {}
+        # parts: [E; E'] X in one product, [GE, GE'] [∂f/∂u; Ω ∂f/∂v] in one product, and for
+        # k = 1 the gather is the identity (a reshape)
+        self._EEd = np.ascontiguousarray(np.vstack([E, Ed]))
+        self._GEs_T = np.ascontiguousarray(np.hstack([self.GE_T, self.GEd_T]))
+        self._identity_gather = k == 1
+        self._parts: tuple | None = None
 
     def _call(self, kind: str, x: np.ndarray, speed: float, P: np.ndarray):
         """The law Function's outputs (views of its buffers, valid until the next call)."""
@@ -117,21 +134,49 @@ class SampledAFT:
 
     def coefficients(self, x: np.ndarray, speed: float, P: np.ndarray):
         """(F, ∂F/∂X, ∂F/∂Ω)."""
-        A = self.stacked(x, speed, P)
-        return A[:, 0], A[:, 2:], A[:, 1]
+        FF, J = self.parts(x, speed, P)
+        return FF[0], J, FF[1]
+
+    def _parts_buffers(self) -> tuple:
+        """The "residual" law Function's buffers, laid out so that one product reads them: its
+        inputs U, V̂ are the two halves of one (2N, k) array (row-major N × k = column-major
+        k × N), its outputs f, ∂f/∂v V̂ the halves of one (2, N, k) array and ∂f/∂u, Ω ∂f/∂v the
+        halves of one (2N, k·k) array."""
+        if self._parts is None:
+            k, N = self.k, self.n_time
+            f = law_samples(self.system, N, "residual")
+            uv, p, w = np.zeros((2 * N, k)), np.zeros(f.nnz_in(2)), np.zeros(1)
+            ff, jj = np.zeros((2, N, k)), np.zeros((2 * N, k * k))
+            buf, trigger = f.buffer()
+            flat_uv, flat_ff, flat_jj = uv.reshape(-1), ff.reshape(-1), jj.reshape(-1)
+            for i, arr in enumerate((flat_uv[: N * k], flat_uv[N * k :], p, w)):
+                buf.set_arg(i, memoryview(arr))
+            for i, arr in enumerate(
+                (flat_ff[: N * k], flat_ff[N * k :], flat_jj[: N * k * k], flat_jj[N * k * k :])
+            ):
+                buf.set_res(i, memoryview(arr))
+            self._parts = (buf, trigger, uv, p, w, ff, jj)
+        return self._parts
+
+    def parts(self, x: np.ndarray, speed: float, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """([F; ∂F/∂Ω] (2 × n, rows contiguous), ∂F/∂X (n × n)) in a handful of NumPy calls: the
+        residual's fixed cost per call is what a small model's continuation pays (issue 15).
+        ∂F/∂Ω = G (∂f/∂v · E' X) since V = Ω E' X."""
+        _, trigger, uv, p, w, ff, jj = self._parts_buffers()
+        np.matmul(self._EEd, x.reshape(self.n_coef, self.k), out=uv)
+        p[:] = P
+        w[0] = speed
+        trigger()
+        n = self.n_coef * self.k
+        FF = np.matmul(self.G, ff).reshape(2, n)
+        J = self._GEs_T @ jj  # (nc·nc, k·k), [c·nc + d, b·k + a]
+        J = J.reshape(n, n) if self._identity_gather else J.ravel()[self._gather]
+        return FF, J
 
     def stacked(self, x: np.ndarray, speed: float, P: np.ndarray) -> np.ndarray:
-        """[F, ∂F/∂Ω, ∂F/∂X] side by side (n × n + 2), so the residual takes one product."""
-        k, N = self.k, self.n_time
-        f, ju, jv = self._call("jac", x, speed, P)
-        out = np.empty((self.n_coef * k, self.n_coef * k + 2))
-        out[:, 0] = (self.G @ f.reshape(N, k)).ravel()
-        Mv = (self.GEd_T @ jv.reshape(N, k * k)).ravel()[self._gather]
-        # ∂F/∂Ω: V = Ω E' X, so ∂F/∂Ω = (the E' part of ∂F/∂X without its Ω) X
-        np.matmul(Mv, x, out=out[:, 1])
-        out[:, 2:] = (self.GE_T @ ju.reshape(N, k * k)).ravel()[self._gather]
-        out[:, 2:] += speed * Mv
-        return out
+        """[F, ∂F/∂Ω, ∂F/∂X] side by side (n × n + 2)."""
+        FF, J = self.parts(x, speed, P)
+        return np.column_stack([FF.T, J])
 
     def param_jacobian(self, x: np.ndarray, speed: float, P: np.ndarray) -> np.ndarray:
         """∂F_nl/∂P (n_unknowns × n_params)."""

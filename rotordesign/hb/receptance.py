@@ -45,11 +45,28 @@ from rotordesign.system import SecondOrderSystem
 from rotordesign.units import RPM
 
 DENSE_LIMIT = 60  # below this many DOFs a dense solve beats scipy's sparse LU overhead
+REAL_LIMIT = 64  # dense models with n (2H + 1) at most this: one real LU of all harmonics
 BAND_LIMIT = 1 / 8  # banded LU when the half-bandwidth is at most this fraction of the DOFs
 
 
 def place(op: np.ndarray, a: slice, b: slice, Hh: np.ndarray) -> None:
     op[a, a], op[a, b], op[b, a], op[b, b] = Hh.real, Hh.imag, -Hh.imag, Hh.real
+
+
+def _selection(P: np.ndarray):
+    """What gives Pᵀ X: None for the identity, row indices r (Pᵀ X = X[r]: a gather, exact) when
+    every column of P is a unit vector, as a placement that picks DOFs is, else Pᵀ itself."""
+    rows = np.argmax(np.abs(P), axis=0)
+    if not np.array_equal(P, np.eye(P.shape[0])[:, rows]):
+        return np.ascontiguousarray(P.T)
+    return None if np.array_equal(rows, np.arange(P.shape[0])) else rows
+
+
+def _pick(select, X: np.ndarray) -> np.ndarray:
+    """Pᵀ X with ``select`` from :func:`_selection`."""
+    if select is None:
+        return X
+    return select @ X if select.ndim == 2 else X[select]
 
 
 def _symmetric(i: np.ndarray, j: np.ndarray, data: np.ndarray) -> bool:
@@ -162,6 +179,12 @@ class LinearStructure:
         self._outputs_planes: np.ndarray | None = None  # likewise, in the plane basis
         self._transfers: dict[tuple[int, float], tuple[np.ndarray, np.ndarray]] = {}
         self._dense_batch: tuple | None = None  # see harmonics: B, h, right-hand sides, iC, iG
+        self._real: tuple | None = None  # see real_operators
+        self._real_px: dict[float, np.ndarray] = {}  # Ω → recorded P_allᵀ A⁻¹ [B_all F]
+        self._real_out: tuple | None = None  # see _real_outputs
+        self._plane_ops: tuple | None = None  # see plane_operators
+        self._plane_px: dict[tuple[int, float], np.ndarray] = {}  # (h, Ω) → recorded products
+        self._outputs_halves: np.ndarray | None = None  # Pᵀ Πᵀ V as (2, m_out, n/2)
 
     @property
     def path(self) -> str:
@@ -312,10 +335,17 @@ class LinearStructure:
         every branch point anyway; the response there is then a product of small matrices."""
         self._outputs = None if P is None else np.asarray(P, dtype=float)
         self._transfers = {}
+        self._real_px = {}
+        self._plane_px = {}
         # Pᵀ Πᵀ V: Pᵀ D⁻¹ [B F] = (Pᵀ Πᵀ V) L⁻¹ U Π [B F] in _harmonic_planes
         self._outputs_planes = (
             None if P is None or self.split is None else self.split.into_t(self._outputs).T
         )
+        self._outputs_halves = None
+        if self._outputs_planes is not None:  # its two halves, for plane_operators
+            m_out, m = self._outputs_planes.shape[0], self.split.p1.size
+            halves = self._outputs_planes.reshape(m_out, 2, m).transpose(1, 0, 2)
+            self._outputs_halves = np.ascontiguousarray(halves)
 
     def _record(self, h: int, w: float, Y: np.ndarray, k: int, PT: np.ndarray | None = None):
         """Keep Pᵀ Y (``PT`` replaces Pᵀ when Y is in the plane basis)."""
@@ -394,6 +424,231 @@ class LinearStructure:
         if w != 0:
             dUh[0] += self.power / w * Uh[0]  # ∂F/∂Ω = (p/Ω) F on the loaded harmonic
         return Hh, Uh, -BZ[:, :, :k], dUh
+
+    def has_real_operators(self, n_harmonics: int, k: int) -> bool:
+        """Whether :meth:`real_operators` serves this size (small dense models)."""
+        small = self.n * (2 * n_harmonics + 1) <= REAL_LIMIT
+        return self.dense and small and k > 0 and n_harmonics > 0
+
+    def _real_setup(self, n_harmonics: int, B: np.ndarray) -> tuple:
+        """What :meth:`real_operators` needs that does not depend on Ω, for the last B and H."""
+        hit = self._real
+        if hit is not None and hit[0] is B and hit[1] == n_harmonics:
+            return hit
+        n, k, nc = self.n, B.shape[1], 2 * n_harmonics + 1
+        N = n * nc
+        # A(Ω) = A_K + Ω A_C + Ω² A_Q on the coefficient layout of :mod:`.fourier` (q's rows
+        # c_0, a_1, b_1, ...): block 0 is K, block h the real form [[Dr, Di], [−Di, Dr]] of D_h
+        # acting on (a_h, b_h) (Q_h = a_h − i b_h), Dr = K − h²Ω² M, Di = hΩ C + hΩ² G
+        S = np.zeros((3, nc, n, nc, n))
+        S[0, range(nc), :, range(nc), :] = self.K
+        for h in range(1, n_harmonics + 1):
+            a, b = 2 * h - 1, 2 * h
+            S[1, a, :, b, :], S[1, b, :, a, :] = h * self.C, -h * self.C
+            S[2, a, :, a, :] = S[2, b, :, b, :] = -(h * h) * self.M
+            S[2, a, :, b, :], S[2, b, :, a, :] = h * self.G, -h * self.G
+        # stored transposed: the combination reshaped C-ordered is Aᵀ, so A is Fortran-ordered
+        ST = np.ascontiguousarray(S.reshape(3, N, N).transpose(0, 2, 1)).reshape(3, -1)
+        rhs = np.zeros((N, k * nc + 1), order="F")  # [B_all, F]: the load column set per call
+        rhs[:, : k * nc] = np.kron(np.eye(nc), B)
+        if self.f_static is not None:
+            rhs[:n, -1] = self.f_static
+        select = _selection(np.kron(np.eye(nc), B))  # rows of A⁻¹ [B F] that B_allᵀ picks
+        f = np.concatenate([self.f.real, -self.f.imag])  # F_1 / Ω^p on (a_1, b_1)
+        # per call: [A; −A'] = [[1, Ω, Ω²], [0, −1, −2Ω]] A_(K,C,Q), one product into a buffer
+        coef, AA = np.array([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0]]), np.empty((2, N * N))
+        hit = self._real = (B, n_harmonics, ST, rhs, select, k * nc, f, coef, AA)
+        return hit
+
+    def real_operators(self, n_harmonics: int, w: float, B: np.ndarray, derivative: bool):
+        """(H_op, U_ext, ∂H_op/∂Ω, ∂U_ext/∂Ω) of :class:`~rotordesign.hb.HarmonicBalance` in its
+        real coefficient layout, from one real LU of the block-diagonal A(Ω) of all harmonics
+        (h = 0 included): H_op = B_allᵀ A⁻¹ B_all, U_ext = B_allᵀ A⁻¹ F, ∂(A⁻¹) = −A⁻¹ A' A⁻¹.
+
+        For a small dense model (the 1-DOF Duffing: 15 × 15) one LAPACK dgesv of all harmonics
+        at once costs less than the per-call NumPy overhead of H complex solves and their real
+        2k × 2k reassembly (issue 15: ~220 → ~50 µs per new speed; each NumPy call costs 1–3 µs
+        here, so the calls are few). Partial pivoting never leaves a block of a block-diagonal
+        matrix, so this is each harmonic's own real LU. The outputs are fresh arrays (views of
+        LAPACK's results), never the buffers reused at the next call."""
+        _, _, ST, rhs, select, m, f, coef, AA = self._real_setup(n_harmonics, B)
+        n, N = self.n, rhs.shape[0]
+        coef[0, 1], coef[0, 2], coef[1, 2] = w, w * w, -2 * w
+        np.dot(coef, ST, out=AA)
+        np.multiply(f, w**self.power, out=rhs[n : 3 * n, -1])
+        lu, piv, X, info = lapack.dgesv(AA[0].reshape(N, N).T, rhs, overwrite_a=True)
+        if info != 0:
+            raise np.linalg.LinAlgError(
+                f"the dynamic stiffness at {w * RPM:.6g} rpm is singular (dgesv info = {info}: "
+                "a zero pivot, e.g. an undamped mode at exactly a harmonic of this speed)"
+            )
+        if self._outputs is not None:
+            self._real_px[w] = self._real_outputs(n_harmonics) @ X
+        BX = _pick(select, X)
+        Hop, U = BX[:, :m], BX[:, m]
+        if not derivative:
+            return Hop, U, None, None
+        Z = lapack.dgetrs(lu, piv, AA[1].reshape(N, N).T.dot(X), overwrite_b=True)[0]  # −A⁻¹ A' X
+        BZ = _pick(select, Z)
+        dHop, dU = BZ[:, :m], BZ[:, m]
+        if w != 0 and self.power:  # ∂F_1/∂Ω = (p/Ω) F_1 on the loaded harmonic
+            k = B.shape[1]
+            dU[k : 3 * k] += self.power / w * U[k : 3 * k]
+        return Hop, U, dHop, dU
+
+    def _real_outputs(self, n_harmonics: int) -> np.ndarray:
+        """P_allᵀ for the recorded outputs P (n × m) in the real layout, kept."""
+        hit = self._real_out
+        if hit is None or hit[0] != n_harmonics or hit[1] is not self._outputs:
+            nc = 2 * n_harmonics + 1
+            PT = np.ascontiguousarray(np.kron(np.eye(nc), self._outputs).T)
+            hit = self._real_out = (n_harmonics, self._outputs, PT)
+        return hit[2]
+
+    def _real_transfer(self, h: int, w: float):
+        """transfer(h, Ω) from the recorded P_allᵀ A⁻¹ [B_all F] of :meth:`real_operators`:
+        the a-columns of the real block of D_h⁻¹ B hold (Re, −Im) of the complex one."""
+        PX = self._real_px.get(w)
+        if PX is None:
+            return None
+        m, k = self._outputs.shape[1], self._real[0].shape[1]
+        if h == 0:
+            return PX[:m, :k] + 0j, PX[:m, -1] + 0j
+        ra, rb, ca = (2 * h - 1) * m, 2 * h * m, (2 * h - 1) * k
+        T = PX[ra : ra + m, ca : ca + k] - 1j * PX[rb : rb + m, ca : ca + k]
+        return T, PX[ra : ra + m, -1] - 1j * PX[rb : rb + m, -1]
+
+    # --- the plane-split path's real operators ---------------------------------------------
+    def has_plane_operators(self, k: int) -> bool:
+        """Whether :meth:`plane_operators` serves this structure (isotropic, symmetric halves)."""
+        return self.split is not None and self.half_symmetric and k > 0
+
+    def _plane_setup(self, n_harmonics: int, B: np.ndarray) -> tuple:
+        """What :meth:`plane_operators` needs that does not depend on Ω, for the last B and H.
+
+        With b1 = B[p1] = Q α, S b2 = S B[p2] = Q β (Q the unit vectors on the r plane-1 DOFs
+        that B touches, α, β exact), U Π B = ½ [Q γ+; Q γ−] and Vᵀ Π B = [Q γ−; Q γ+],
+        γ± = α ± iβ, so with [Y+; Y−] = L⁻¹ [Q; Q] (L = diag(L+, L−), r columns) and
+        y_F = L⁻¹ U Π F, G± = Qᵀ Y±, g_F± = Qᵀ y_F±:
+
+            H_h = ½ (γ−ᵀ G+ γ+ + γ+ᵀ G− γ−),   U_h = γ−ᵀ g_F+ + γ+ᵀ g_F−,
+
+        and, L± being complex symmetric (W = L⁻ᵀ Vᵀ Π B = [Y+ γ−; Y− γ+]), ∂H_h/∂Ω and the
+        load's part of ∂U_h/∂Ω are the same maps, negated, of G'± = Y±ᵀ L±' [Y±, y_F±]. For the
+        SFD (k = 2: v, w of one node) r = 1: two right-hand sides instead of five."""
+        hit = self._plane_ops
+        if hit is not None and hit[0] is B and hit[1] == n_harmonics:
+            return hit
+        split, H = self.split, n_harmonics
+        m, k, nc = split.p1.size, B.shape[1], 2 * n_harmonics + 1
+        N = k * nc
+        Bf = np.asarray(B, dtype=float)
+        b1, sb2 = Bf[split.p1], split.sign[:, None] * Bf[split.p2]
+        rows = np.flatnonzero(np.any(b1 != 0, axis=1) | np.any(sb2 != 0, axis=1))
+        r = rows.size
+        gp, gm = b1[rows] + 1j * sb2[rows], b1[rows] - 1j * sb2[rows]  # γ+, γ− (r × k)
+        rhs = np.zeros((self.n, r + 1), dtype=complex, order="F")  # [Q; Q], then U Π F
+        rhs[rows, np.arange(r)] = rhs[m + rows, np.arange(r)] = 1.0
+        # [H_h.ravel(), U_h] = Mc g with g = Y[rows, m + rows].ravel(), Y = L⁻¹ rhs (n × r + 1)
+        R, width = k * k + k, r + 1
+        Mc = np.zeros((R, 2 * r, width), dtype=complex)
+        Mc[: k * k, :r, :r] = 0.5 * np.einsum("qa,cb->abqc", gm, gp).reshape(k * k, r, r)
+        Mc[: k * k, r:, :r] = 0.5 * np.einsum("qa,cb->abqc", gp, gm).reshape(k * k, r, r)
+        Mc[k * k :, :r, r], Mc[k * k :, r:, r] = gm.T, gp.T
+        Mc = Mc.reshape(R, -1)
+        Mc2 = np.ascontiguousarray(np.vstack([Mc, -Mc]))  # the negated copy: signs by indexing
+        # flat output: [H_op; ∂H_op/∂Ω] (2N × N), U_ext (N), ∂U_ext/∂Ω (N); the real parts read
+        # from (Mc2 [g, g']).view(float), shape (H, 2R, 2 columns, re/im)
+        Hh0, Uh0 = self.harmonic(0, 0.0, B, False)[:2]
+        template = np.zeros(2 * N * N + 2 * N)
+        template[: 2 * N * N].reshape(2 * N, N)[:k, :k] = Hh0.real
+        template[2 * N * N : 2 * N * N + k] = Uh0.real
+        dest, src = [], []
+
+        def f(j, neg, rho, col, part):
+            return ((j * 2 * R + neg * R + rho) * 2 + col) * 2 + part
+
+        for j in range(H):
+            s0 = k + 2 * k * j
+            for a in range(k):
+                for b in range(k):
+                    rho = a * k + b
+                    for off, col in ((0, 0), (N, 1)):  # H_op, then ∂H_op/∂Ω (negated map)
+                        sg = col  # ∂H = −Mc g'
+                        for (ra, cb), neg, part in (
+                            ((a, b), sg, 0), ((a, k + b), sg, 1),
+                            ((k + a, b), 1 - sg, 1), ((k + a, k + b), sg, 0),
+                        ):  # fmt: skip
+                            dest.append((off + s0 + ra) * N + s0 + cb)
+                            src.append(f(j, neg, rho, col, part))
+            if j == 0:  # the loaded harmonic: U = (Re, −Im) U_h, ∂U = −(Re, −Im) of Mc g'
+                for a in range(k):
+                    rho = k * k + a
+                    for base, col in ((2 * N * N, 0), (2 * N * N + N, 1)):
+                        dest += [base + s0 + a, base + s0 + k + a]
+                        src += [f(0, col, rho, col, 0), f(0, 1 - col, rho, col, 1)]
+        qrows = np.concatenate([rows, m + rows])
+        hit = (B, H, rhs, qrows, r, Mc2, template, np.array(dest), np.array(src), N, gp, gm)
+        self._plane_ops = hit
+        return hit
+
+    def plane_operators(self, n_harmonics: int, w: float, B: np.ndarray, derivative: bool):
+        """(H_op, U_ext, ∂H_op/∂Ω, ∂U_ext/∂Ω, [H_op; ∂H_op/∂Ω]) of
+        :class:`~rotordesign.hb.HarmonicBalance` in its real layout on the plane-split path,
+        built directly (see :meth:`_plane_setup`): r + 1 right-hand sides per harmonic, r band
+        products, and the real 2k × 2k blocks of all harmonics placed by one gather and one
+        scatter (issue 15: the complex H_h, U_h and their reassembly cost more than the LU)."""
+        B_, H, rhs0, qrows, r, Mc2, template, dest, src, N, _, _ = self._plane_setup(n_harmonics, B)
+        split, n, b = self.split, self.n, self.half_band
+        m, width = split.p1.size, r + 1
+        g = np.zeros((H, 2 * r, width, 2), dtype=complex)  # [..., 0] = g, [..., 1] = g'
+        if self._outputs is not None:
+            self.harmonic(0, w, B, False)  # records the static transfer once
+        for h in range(1, H + 1):
+            lu = self.solver_h(h, w).lu
+            if h == 1:
+                rhs = rhs0.copy(order="F")
+                np.multiply(self._f_planes, w**self.power, out=rhs[:, r])
+            else:  # F_h = 0 for h ≥ 2
+                rhs = rhs0[:, :r].copy(order="F")
+            Y = lu.solve(rhs, overwrite=True)
+            YT = Y.T.reshape(-1, 2, m).transpose(1, 2, 0)  # (2, m, columns): the halves
+            if self._outputs is not None:
+                self._plane_px[h, w] = np.matmul(self._outputs_halves, YT)
+            g[h - 1, :, : Y.shape[1], 0] = Y[qrows]
+            if derivative:
+                cd = np.array([-2 * h * h * w, 1j * h, 2 * h * w])
+                dband = np.empty((2, m * (2 * b + 1)), dtype=complex)
+                np.dot(cd, self._dS_half, out=dband[0])
+                cd[2] = -cd[2]
+                np.dot(cd, self._dS_half, out=dband[1])
+                dband = dband.reshape(n, 2 * b + 1).T
+                V = np.empty((r, n), dtype=complex)
+                for j in range(r):  # L'ᵀ [Y+; Y−] column by column (zgbmv)
+                    V[j] = blas.zgbmv(n, n, b, b, 1.0, dband, Y[:, j], trans=1)
+                P = np.matmul(V.reshape(r, 2, m).transpose(1, 0, 2), YT)  # (2, r, columns)
+                g[h - 1, :, : Y.shape[1], 1] = P.reshape(2 * r, -1)
+        out = template.copy()
+        out[dest] = np.matmul(Mc2, g.reshape(H, -1, 2)).view(float).ravel()[src]
+        HdH = out[: 2 * N * N].reshape(2 * N, N)
+        U, dU = out[2 * N * N : 2 * N * N + N], out[2 * N * N + N :]
+        if not derivative:
+            return HdH[:N], U, None, None, None
+        k = B.shape[1]
+        if w != 0 and self.power:  # ∂F_1/∂Ω = (p/Ω) F_1 on the loaded harmonic
+            dU[k : 3 * k] += self.power / w * U[k : 3 * k]
+        return HdH[:N], U, HdH[N:], dU, HdH
+
+    def _plane_transfer(self, h: int, w: float):
+        """transfer(h, Ω) from :meth:`plane_operators`' recorded (Pᵀ Πᵀ V)± [Y±, y_F±]:
+        Pᵀ D_h⁻¹ B = ½ (Z+ γ+ + Z− γ−), Pᵀ D_h⁻¹ F_h = z_F+ + z_F−."""
+        Z = self._plane_px.get((h, w))
+        if Z is None:
+            return None
+        r, gp, gm = self._plane_ops[4], self._plane_ops[10], self._plane_ops[11]
+        T = 0.5 * (Z[0, :, :r] @ gp + Z[1, :, :r] @ gm)
+        TF = Z[0, :, r] + Z[1, :, r] if Z.shape[2] > r else np.zeros(Z.shape[1], dtype=complex)
+        return T, TF
 
     def _harmonic_banded(self, h: int, w: float, B: np.ndarray, derivative: bool):
         """``harmonic`` for h ≥ 1 on the banded path: see the module docstring."""
@@ -493,7 +748,12 @@ class LinearStructure:
 
     def transfer(self, h: int, w: float):
         """The recorded (Pᵀ D_h⁻¹ B, Pᵀ D_h⁻¹ F_h) at (h, Ω), or None."""
-        return self._transfers.get((h, 0.0 if h == 0 else w))
+        hit = self._transfers.get((h, 0.0 if h == 0 else w))
+        if hit is None and self._real_px:
+            hit = self._real_transfer(h, w)
+        if hit is None and self._plane_px:
+            hit = self._plane_transfer(h, w)
+        return hit
 
     def recover(self, h: int, w: float, B: np.ndarray, Fnl_h: np.ndarray, P: np.ndarray):
         """Pᵀ q_h with q_h = D_h⁻¹ (F_h + B F_nl,h): recorded transfers if any, else a solve."""

@@ -51,6 +51,11 @@ class HarmonicBalance:
         self._recorded_from = self._recorded = None  # see record_outputs
         self._blocks: np.ndarray | None = None  # see _harmonic_blocks
         self._slices = system.local_slices()  # (a CasADi size query per element: kept)
+        # fast paths of LinearStructure (a SpeedDependentStructure has neither)
+        self._real_path = getattr(self._lin, "has_real_operators", lambda *a: False)(
+            n_harmonics, self.k
+        )
+        self._plane_path = getattr(self._lin, "has_plane_operators", lambda *a: False)(self.k)
         # amplitudes from the orbit's mean (its 0th harmonic) unless the rotor rests on the axis
         self.about_mean = not rests_on_axis(system)
 
@@ -128,15 +133,26 @@ class HarmonicBalance:
         The last result is kept: Newton at fixed speed (and continuation's constant-speed
         corrector) then factorises the linear structure once per speed, not once per iterate.
         """
+        return self._receptance_kept(speed, derivative)[0]
+
+    def _receptance_kept(self, speed: float, derivative: bool):
+        """(the operators of :meth:`receptance`, [H_op; dH_op/dΩ] stacked or None), kept."""
         hit = self._last_receptance
         if hit is not None and hit[0] == speed and (hit[1] or not derivative):
             return hit[2]
-        out = self._receptance(speed, derivative)
-        self._last_receptance = (speed, derivative, out)
-        return out
+        if self._plane_path:  # plane split: built directly, the stacked form too (receptance.py)
+            *out, stacked = self._lin.plane_operators(self.n_harmonics, speed, self.B, derivative)
+            out = tuple(out)
+        else:
+            out = self._receptance(speed, derivative)
+            stacked = np.concatenate([out[0], out[2]]) if derivative else None
+        self._last_receptance = (speed, derivative, (out, stacked))
+        return out, stacked
 
     def _receptance(self, speed: float, derivative: bool):
         nc, k, H = self.basis.n_coef, self.k, self.n_harmonics
+        if self._real_path:  # small dense model: the real operators in one LU (receptance.py)
+            return self._lin.real_operators(H, speed, self.B, derivative)
         Hop, dHop = np.zeros((nc * k, nc * k)), np.zeros((nc * k, nc * k))
         U, dU = np.zeros(nc * k), np.zeros(nc * k)
         H0, U0, dH0, dU0 = self._lin.harmonic(0, speed, self.B, derivative)
@@ -169,12 +185,14 @@ class HarmonicBalance:
 
     def residual(self, x: np.ndarray, speed: float, params=None):
         """R(x, Ω), ∂R/∂x, ∂R/∂Ω (displacement units)."""
-        Hop, U, dHop, dU = self.receptance(speed)
+        (Hop, U, dHop, dU), HdH = self._receptance_kept(speed, True)
         if self.k == 0:
             return x - U, np.eye(x.size), -dU
-        A = self._aft.stacked(x, speed, self.params if params is None else params)
-        HA = Hop @ A  # Hop [F, ∂F/∂Ω, ∂F/∂X]: one product
-        return x - HA[:, 0] - U, self._eye - HA[:, 2:], -(dHop @ A[:, 0]) - HA[:, 1] - dU
+        FF, J = self._aft.parts(x, speed, self.params if params is None else params)
+        n = x.size
+        # [H_op; dH_op/dΩ] [F, ∂F/∂Ω]: the four products the residual needs, in one call
+        P = HdH @ FF.T
+        return x - P[:n, 0] - U, self._eye - Hop @ J, -(P[n:, 0] + P[:n, 1] + dU)
 
     def static_guess(self, speed: float = 0.0) -> np.ndarray:
         """The rotor at rest: c₀ = Bᵀ q₀ of the static equilibrium (with the stiffness at
