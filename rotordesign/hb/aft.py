@@ -163,13 +163,13 @@ class SampledAFT:
         residual's fixed cost per call is what a small model's continuation pays (issue 15).
         ∂F/∂Ω = G (∂f/∂v · E' X) since V = Ω E' X."""
         _, trigger, uv, p, w, ff, jj = self._parts_buffers()
-        np.matmul(self._EEd, x.reshape(self.n_coef, self.k), out=uv)
+        np.dot(self._EEd, x.reshape(self.n_coef, self.k), out=uv)  # dot: less overhead than @
         p[:] = P
         w[0] = speed
         trigger()
         n = self.n_coef * self.k
         FF = np.matmul(self.G, ff).reshape(2, n)
-        J = self._GEs_T @ jj  # (nc·nc, k·k), [c·nc + d, b·k + a]
+        J = self._GEs_T.dot(jj)  # (nc·nc, k·k), [c·nc + d, b·k + a]
         J = J.reshape(n, n) if self._identity_gather else J.ravel()[self._gather]
         return FF, J
 

@@ -75,6 +75,17 @@ def _symmetric(i: np.ndarray, j: np.ndarray, data: np.ndarray) -> bool:
     return (A - A.T).count_nonzero() == 0 if data.size else True
 
 
+class _PlaneOps:
+    """What :meth:`LinearStructure.plane_operators` keeps per placement B and H."""
+
+    __slots__ = ("B", "H", "rhs", "qrows", "r", "McT", "template", "dest", "src", "N", "gp",
+                 "gm", "dS", "width")  # fmt: skip
+
+    def __init__(self, *values):
+        for name, value in zip(self.__slots__, values, strict=True):
+            setattr(self, name, value)
+
+
 class BandedLU:
     """zgbtrf's LU of one D_h (``lu``, ``piv``, half-bandwidth ``band``); callable as
     ``solve(rhs)`` like the dense and SuperLU solvers, so ``solver_h`` returns one kind of thing."""
@@ -184,7 +195,7 @@ class LinearStructure:
         self._real_out: tuple | None = None  # see _real_outputs
         self._plane_ops: tuple | None = None  # see plane_operators
         self._plane_px: dict[tuple[int, float], np.ndarray] = {}  # (h, Ω) → recorded products
-        self._outputs_halves: np.ndarray | None = None  # Pᵀ Πᵀ V as (2, m_out, n/2)
+        self._plane_out: tuple | None = None  # see _plane_outputs
 
     @property
     def path(self) -> str:
@@ -341,11 +352,6 @@ class LinearStructure:
         self._outputs_planes = (
             None if P is None or self.split is None else self.split.into_t(self._outputs).T
         )
-        self._outputs_halves = None
-        if self._outputs_planes is not None:  # its two halves, for plane_operators
-            m_out, m = self._outputs_planes.shape[0], self.split.p1.size
-            halves = self._outputs_planes.reshape(m_out, 2, m).transpose(1, 0, 2)
-            self._outputs_halves = np.ascontiguousarray(halves)
 
     def _record(self, h: int, w: float, Y: np.ndarray, k: int, PT: np.ndarray | None = None):
         """Keep Pᵀ Y (``PT`` replaces Pᵀ when Y is in the plane basis)."""
@@ -537,16 +543,13 @@ class LinearStructure:
         load's part of ∂U_h/∂Ω are the same maps, negated, of G'± = Y±ᵀ L±' [Y±, y_F±]. For the
         SFD (k = 2: v, w of one node) r = 1: two right-hand sides instead of five."""
         hit = self._plane_ops
-        if hit is not None and hit[0] is B and hit[1] == n_harmonics:
+        if hit is not None and hit.B is B and hit.H == n_harmonics:
             return hit
         split, H = self.split, n_harmonics
-        m, k, nc = split.p1.size, B.shape[1], 2 * n_harmonics + 1
+        m, k, nc, b = split.p1.size, B.shape[1], 2 * n_harmonics + 1, self.half_band
         N = k * nc
-        Bf = np.asarray(B, dtype=float)
-        b1, sb2 = Bf[split.p1], split.sign[:, None] * Bf[split.p2]
-        rows = np.flatnonzero(np.any(b1 != 0, axis=1) | np.any(sb2 != 0, axis=1))
+        rows, gp, gm = self._plane_touched(B)
         r = rows.size
-        gp, gm = b1[rows] + 1j * sb2[rows], b1[rows] - 1j * sb2[rows]  # γ+, γ− (r × k)
         rhs = np.zeros((self.n, r + 1), dtype=complex, order="F")  # [Q; Q], then U Π F
         rhs[rows, np.arange(r)] = rhs[m + rows, np.arange(r)] = 1.0
         # [H_h.ravel(), U_h] = Mc g with g = Y[rows, m + rows].ravel(), Y = L⁻¹ rhs (n × r + 1)
@@ -556,40 +559,67 @@ class LinearStructure:
         Mc[: k * k, r:, :r] = 0.5 * np.einsum("qa,cb->abqc", gp, gm).reshape(k * k, r, r)
         Mc[k * k :, :r, r], Mc[k * k :, r:, r] = gm.T, gp.T
         Mc = Mc.reshape(R, -1)
-        Mc2 = np.ascontiguousarray(np.vstack([Mc, -Mc]))  # the negated copy: signs by indexing
-        # flat output: [H_op; ∂H_op/∂Ω] (2N × N), U_ext (N), ∂U_ext/∂Ω (N); the real parts read
-        # from (Mc2 [g, g']).view(float), shape (H, 2R, 2 columns, re/im)
+        # [g; g'] per harmonic (2H rows) times [Mc; −Mc]ᵀ: the negated copy puts signs by indexing
+        McT = np.ascontiguousarray(np.vstack([Mc, -Mc]).T)
+        # flat output: [H_op; ∂H_op/∂Ω] (2N × N), U_ext (N), ∂U_ext/∂Ω (N); the real parts are
+        # read from (g McT).view(float), shape (H, 2 (g, g'), 2R, 2 (re, im))
         Hh0, Uh0 = self.harmonic(0, 0.0, B, False)[:2]
         template = np.zeros(2 * N * N + 2 * N)
         template[: 2 * N * N].reshape(2 * N, N)[:k, :k] = Hh0.real
         template[2 * N * N : 2 * N * N + k] = Uh0.real
         dest, src = [], []
 
-        def f(j, neg, rho, col, part):
-            return ((j * 2 * R + neg * R + rho) * 2 + col) * 2 + part
+        def f(j, col, neg, rho, part):
+            return (((j * 2 + col) * 2 * R + neg * R + rho) * 2) + part
 
         for j in range(H):
             s0 = k + 2 * k * j
             for a in range(k):
-                for b in range(k):
-                    rho = a * k + b
-                    for off, col in ((0, 0), (N, 1)):  # H_op, then ∂H_op/∂Ω (negated map)
-                        sg = col  # ∂H = −Mc g'
+                for c in range(k):
+                    rho = a * k + c
+                    for off, col in ((0, 0), (N, 1)):  # H_op, then ∂H_op/∂Ω = −(Mc g')
                         for (ra, cb), neg, part in (
-                            ((a, b), sg, 0), ((a, k + b), sg, 1),
-                            ((k + a, b), 1 - sg, 1), ((k + a, k + b), sg, 0),
+                            ((a, c), col, 0), ((a, k + c), col, 1),
+                            ((k + a, c), 1 - col, 1), ((k + a, k + c), col, 0),
                         ):  # fmt: skip
                             dest.append((off + s0 + ra) * N + s0 + cb)
-                            src.append(f(j, neg, rho, col, part))
+                            src.append(f(j, col, neg, rho, part))
             if j == 0:  # the loaded harmonic: U = (Re, −Im) U_h, ∂U = −(Re, −Im) of Mc g'
                 for a in range(k):
                     rho = k * k + a
                     for base, col in ((2 * N * N, 0), (2 * N * N + N, 1)):
                         dest += [base + s0 + a, base + s0 + k + a]
-                        src += [f(0, col, rho, col, 0), f(0, 1 - col, rho, col, 1)]
-        qrows = np.concatenate([rows, m + rows])
-        hit = (B, H, rhs, qrows, r, Mc2, template, np.array(dest), np.array(src), N, gp, gm)
-        self._plane_ops = hit
+                        src += [f(0, col, col, rho, 0), f(0, col, 1 - col, rho, 1)]
+        # L_h' = diag(ih C1 + Ω (−2h² M1 ± 2h G12 S)) in zgbmv layout: two stored terms per h
+        dS = [None]
+        for h in range(1, H + 1):
+            M1, C1, G1 = self._dS_half
+            base = np.tile(1j * h * C1, 2)
+            slope = np.concatenate([-2 * h * h * M1 + 2 * h * G1, -2 * h * h * M1 - 2 * h * G1])
+            dS.append((base, slope))
+        hit = self._plane_ops = _PlaneOps(
+            B, H, rhs, np.concatenate([rows, m + rows]), r, McT, template, np.array(dest),
+            np.array(src), N, gp, gm, dS, 2 * b + 1,
+        )  # fmt: skip
+        return hit
+
+    def _plane_touched(self, P: np.ndarray):
+        """(rows, γ+, γ−): the plane-1 positions that P (n × c) touches, and with b1 = P[p1],
+        S b2 = S P[p2] there, γ± = b1 ± i S b2 (exact: b1, S b2 vanish elsewhere)."""
+        split = self.split
+        Pf = np.asarray(P, dtype=float)
+        b1, sb2 = Pf[split.p1], split.sign[:, None] * Pf[split.p2]
+        rows = np.flatnonzero(np.any(b1 != 0, axis=1) | np.any(sb2 != 0, axis=1))
+        return rows, b1[rows] + 1j * sb2[rows], b1[rows] - 1j * sb2[rows]
+
+    def _plane_outputs(self) -> tuple:
+        """(rows of Y to keep, γo+, γo−) for the recorded outputs P, as :meth:`_plane_touched`:
+        Pᵀ D⁻¹ b = (Vᵀ Π P)ᵀ L⁻¹ U Π b = γo−ᵀ Y+[rows] + γo+ᵀ Y−[rows]."""
+        hit = self._plane_out
+        if hit is None or hit[0] is not self._outputs:
+            rows, gp, gm = self._plane_touched(self._outputs)
+            m = self.split.p1.size
+            hit = self._plane_out = (self._outputs, np.concatenate([rows, m + rows]), gp, gm)
         return hit
 
     def plane_operators(self, n_harmonics: int, w: float, B: np.ndarray, derivative: bool):
@@ -597,39 +627,41 @@ class LinearStructure:
         :class:`~rotordesign.hb.HarmonicBalance` in its real layout on the plane-split path,
         built directly (see :meth:`_plane_setup`): r + 1 right-hand sides per harmonic, r band
         products, and the real 2k × 2k blocks of all harmonics placed by one gather and one
-        scatter (issue 15: the complex H_h, U_h and their reassembly cost more than the LU)."""
-        B_, H, rhs0, qrows, r, Mc2, template, dest, src, N, _, _ = self._plane_setup(n_harmonics, B)
-        split, n, b = self.split, self.n, self.half_band
-        m, width = split.p1.size, r + 1
-        g = np.zeros((H, 2 * r, width, 2), dtype=complex)  # [..., 0] = g, [..., 1] = g'
+        scatter (issue 15: the complex H_h, U_h and their reassembly cost more than the LU;
+        measured on the paper rotor ~300 → ~190 µs per new speed)."""
+        op = self._plane_setup(n_harmonics, B)
+        H, r, N, n, b = op.H, op.r, op.N, self.n, self.half_band
+        m, width = self.split.p1.size, r + 1
+        g = np.zeros((H, 2, 2 * r, width), dtype=complex)  # [h, 0] = g, [h, 1] = g'
+        keep = None
         if self._outputs is not None:
             self.harmonic(0, w, B, False)  # records the static transfer once
+            keep = self._plane_outputs()[1]
         for h in range(1, H + 1):
             lu = self.solver_h(h, w).lu
             if h == 1:
-                rhs = rhs0.copy(order="F")
+                rhs = op.rhs.copy(order="F")
                 np.multiply(self._f_planes, w**self.power, out=rhs[:, r])
             else:  # F_h = 0 for h ≥ 2
-                rhs = rhs0[:, :r].copy(order="F")
+                rhs = op.rhs[:, :r].copy(order="F")
             Y = lu.solve(rhs, overwrite=True)
-            YT = Y.T.reshape(-1, 2, m).transpose(1, 2, 0)  # (2, m, columns): the halves
-            if self._outputs is not None:
-                self._plane_px[h, w] = np.matmul(self._outputs_halves, YT)
-            g[h - 1, :, : Y.shape[1], 0] = Y[qrows]
+            cols = Y.shape[1]
+            g[h - 1, 0, :, :cols] = Y[op.qrows]
+            if keep is not None:
+                self._plane_px[h, w] = Y[keep]
             if derivative:
-                cd = np.array([-2 * h * h * w, 1j * h, 2 * h * w])
-                dband = np.empty((2, m * (2 * b + 1)), dtype=complex)
-                np.dot(cd, self._dS_half, out=dband[0])
-                cd[2] = -cd[2]
-                np.dot(cd, self._dS_half, out=dband[1])
-                dband = dband.reshape(n, 2 * b + 1).T
+                base, slope = op.dS[h]
+                dband = slope * w
+                dband += base
+                dband = dband.reshape(n, op.width).T
                 V = np.empty((r, n), dtype=complex)
                 for j in range(r):  # L'ᵀ [Y+; Y−] column by column (zgbmv)
                     V[j] = blas.zgbmv(n, n, b, b, 1.0, dband, Y[:, j], trans=1)
+                YT = Y.T.reshape(cols, 2, m).transpose(1, 2, 0)  # (2, m, columns): the halves
                 P = np.matmul(V.reshape(r, 2, m).transpose(1, 0, 2), YT)  # (2, r, columns)
-                g[h - 1, :, : Y.shape[1], 1] = P.reshape(2 * r, -1)
-        out = template.copy()
-        out[dest] = np.matmul(Mc2, g.reshape(H, -1, 2)).view(float).ravel()[src]
+                g[h - 1, 1, :, :cols] = P.reshape(2 * r, cols)
+        out = op.template.copy()
+        out[op.dest] = g.reshape(2 * H, -1).dot(op.McT).view(float).ravel()[op.src]
         HdH = out[: 2 * N * N].reshape(2 * N, N)
         U, dU = out[2 * N * N : 2 * N * N + N], out[2 * N * N + N :]
         if not derivative:
@@ -640,15 +672,19 @@ class LinearStructure:
         return HdH[:N], U, HdH[N:], dU, HdH
 
     def _plane_transfer(self, h: int, w: float):
-        """transfer(h, Ω) from :meth:`plane_operators`' recorded (Pᵀ Πᵀ V)± [Y±, y_F±]:
-        Pᵀ D_h⁻¹ B = ½ (Z+ γ+ + Z− γ−), Pᵀ D_h⁻¹ F_h = z_F+ + z_F−."""
-        Z = self._plane_px.get((h, w))
-        if Z is None:
+        """transfer(h, Ω) from the rows of Y = L⁻¹ [[Q; Q], U Π F] kept by
+        :meth:`plane_operators`: with L⁻¹ U Π B = ½ [Y+ γ+; Y− γ−] (:meth:`_plane_setup`),
+        Pᵀ D_h⁻¹ B = ½ (γo−ᵀ Y+ γ+ + γo+ᵀ Y− γ−), Pᵀ D_h⁻¹ F_h = γo−ᵀ y_F+ + γo+ᵀ y_F−."""
+        Yk = self._plane_px.get((h, w))
+        if Yk is None:
             return None
-        r, gp, gm = self._plane_ops[4], self._plane_ops[10], self._plane_ops[11]
-        T = 0.5 * (Z[0, :, :r] @ gp + Z[1, :, :r] @ gm)
-        TF = Z[0, :, r] + Z[1, :, r] if Z.shape[2] > r else np.zeros(Z.shape[1], dtype=complex)
-        return T, TF
+        op, (_, _, gop, gom) = self._plane_ops, self._plane_outputs()
+        r, ro = op.r, gop.shape[0]
+        top, bottom = Yk[:ro], Yk[ro:]
+        T = 0.5 * (gom.T @ top[:, :r] @ op.gp + gop.T @ bottom[:, :r] @ op.gm)
+        if Yk.shape[1] > r:
+            return T, gom.T @ top[:, r] + gop.T @ bottom[:, r]
+        return T, np.zeros(T.shape[0], dtype=complex)
 
     def _harmonic_banded(self, h: int, w: float, B: np.ndarray, derivative: bool):
         """``harmonic`` for h ≥ 1 on the banded path: see the module docstring."""

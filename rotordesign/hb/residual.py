@@ -190,9 +190,10 @@ class HarmonicBalance:
             return x - U, np.eye(x.size), -dU
         FF, J = self._aft.parts(x, speed, self.params if params is None else params)
         n = x.size
-        # [H_op; dH_op/dΩ] [F, ∂F/∂Ω]: the four products the residual needs, in one call
-        P = HdH @ FF.T
-        return x - P[:n, 0] - U, self._eye - Hop @ J, -(P[n:, 0] + P[:n, 1] + dU)
+        # [H_op; dH_op/dΩ] [F, ∂F/∂Ω]: the four products the residual needs, in one call (the
+        # .dot method: ~2 µs less per small product than the @ operator)
+        P = HdH.dot(FF.T)
+        return x - P[:n, 0] - U, self._eye - Hop.dot(J), -(P[n:, 0] + P[:n, 1] + dU)
 
     def static_guess(self, speed: float = 0.0) -> np.ndarray:
         """The rotor at rest: c₀ = Bᵀ q₀ of the static equilibrium (with the stiffness at
@@ -328,17 +329,28 @@ class HarmonicBalance:
         return E @ x.reshape(self.basis.n_coef, self.k)
 
     def max_measures(self, x: np.ndarray, n_samples: int = 256) -> dict[str, float]:
-        """Largest validity measure (e.g. ε) over one period, per element that has one."""
-        u, out = self.local_orbit(x, n_samples), {}
-        for e, sl in zip(self.system.nonlinear, self._slices, strict=True):
-            if e.law.measure is not None:
-                key = (e.name, n_samples)
-                if key not in self._measures:
-                    self._measures[key] = Buffered(mapped(e.law.measure, n_samples))
-                if (key, "P") not in self._measures:  # mapped inputs are repeated
-                    self._measures[key, "P"] = np.tile(e.params[:, None], (1, n_samples))
-                vals = self._measures[key](u[:, sl].T, self._measures[key, "P"])[0]
-                out[e.name] = float(np.max(vals))
+        """Largest validity measure (e.g. ε) over one period, per element that has one.
+
+        Called at every continuation point: the orbit samples are written straight into each
+        measure Function's input buffer (its column-major k × n is row-major n × k) and the
+        repeated parameters once, when the buffer is made."""
+        plan = self._measures.get(n_samples)
+        if plan is None:
+            E = self._sampling.get(n_samples)
+            if E is None:
+                tau = 2 * np.pi * np.arange(n_samples) / n_samples
+                E = self._sampling[n_samples] = basis_matrix(self.n_harmonics, tau)
+            plan = self._measures[n_samples] = [E]
+            for e, sl in zip(self.system.nonlinear, self._slices, strict=True):
+                if e.law.measure is not None:
+                    f = Buffered(mapped(e.law.measure, n_samples))
+                    f.views[1][...] = e.params[:, None]  # mapped inputs are repeated
+                    plan.append((e.name, sl, f, f.views[0].T))
+        coef, out = x.reshape(self.basis.n_coef, self.k), {}
+        for name, sl, f, u in plan[1:]:
+            np.dot(plan[0], coef[:, sl], out=u)
+            f.trigger()
+            out[name] = float(f.res[0].max())
         return out
 
     def mean_measures(self, x: np.ndarray) -> dict[str, float]:
