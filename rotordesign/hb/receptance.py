@@ -79,7 +79,7 @@ class _PlaneOps:
     """What :meth:`LinearStructure.plane_operators` keeps per placement B and H."""
 
     __slots__ = ("B", "H", "rhs", "qrows", "r", "McT", "template", "dest", "src", "N", "gp",
-                 "gm", "dS", "width")  # fmt: skip
+                 "gm", "dS", "width", "mask", "half_of")  # fmt: skip
 
     def __init__(self, *values):
         for name, value in zip(self.__slots__, values, strict=True):
@@ -597,9 +597,11 @@ class LinearStructure:
             base = np.tile(1j * h * C1, 2)
             slope = np.concatenate([-2 * h * h * M1 + 2 * h * G1, -2 * h * h * M1 - 2 * h * G1])
             dS.append((base, slope))
+        mask = np.zeros((2 * r, self.n))  # row j < r: plane-1 half, row r + j: plane-2 half
+        mask[:r, :m], mask[r:, m:] = 1.0, 1.0
         hit = self._plane_ops = _PlaneOps(
             B, H, rhs, np.concatenate([rows, m + rows]), r, McT, template, np.array(dest),
-            np.array(src), N, gp, gm, dS, 2 * b + 1,
+            np.array(src), N, gp, gm, dS, 2 * b + 1, mask, np.tile(np.arange(r), 2),
         )  # fmt: skip
         return hit
 
@@ -613,13 +615,15 @@ class LinearStructure:
         return rows, b1[rows] + 1j * sb2[rows], b1[rows] - 1j * sb2[rows]
 
     def _plane_outputs(self) -> tuple:
-        """(rows of Y to keep, γo+, γo−) for the recorded outputs P, as :meth:`_plane_touched`:
-        Pᵀ D⁻¹ b = (Vᵀ Π P)ᵀ L⁻¹ U Π b = γo−ᵀ Y+[rows] + γo+ᵀ Y−[rows]."""
+        """(rows of Y to gather: the receptance's 2r, then the outputs', γo+, γo−) for the
+        recorded outputs P, as :meth:`_plane_touched`: Pᵀ D⁻¹ b = (Vᵀ Π P)ᵀ L⁻¹ U Π b =
+        γo−ᵀ Y+[rows] + γo+ᵀ Y−[rows]."""
         hit = self._plane_out
-        if hit is None or hit[0] is not self._outputs:
+        if hit is None or hit[0] is not self._outputs or hit[4] is not self._plane_ops:
             rows, gp, gm = self._plane_touched(self._outputs)
             m = self.split.p1.size
-            hit = self._plane_out = (self._outputs, np.concatenate([rows, m + rows]), gp, gm)
+            keep = np.concatenate([self._plane_ops.qrows, rows, m + rows])
+            hit = self._plane_out = (self._outputs, keep, gp, gm, self._plane_ops)
         return hit
 
     def plane_operators(self, n_harmonics: int, w: float, B: np.ndarray, derivative: bool):
@@ -631,24 +635,24 @@ class LinearStructure:
         measured on the paper rotor ~300 → ~190 µs per new speed)."""
         op = self._plane_setup(n_harmonics, B)
         H, r, N, n, b = op.H, op.r, op.N, self.n, self.half_band
-        m, width = self.split.p1.size, r + 1
-        g = np.zeros((H, 2, 2 * r, width), dtype=complex)  # [h, 0] = g, [h, 1] = g'
-        keep = None
+        g = np.zeros((H, 2, 2 * r, r + 1), dtype=complex)  # [h, 0] = g, [h, 1] = g'
+        rows = op.qrows
         if self._outputs is not None:
-            self.harmonic(0, w, B, False)  # records the static transfer once
-            keep = self._plane_outputs()[1]
+            if (0, 0.0) not in self._transfers:
+                self.harmonic(0, w, B, False)  # records the static transfer once
+            rows = self._plane_outputs()[1]  # [Q rows, output rows]
         for h in range(1, H + 1):
             lu = self.solver_h(h, w).lu
-            if h == 1:
-                rhs = op.rhs.copy(order="F")
-                np.multiply(self._f_planes, w**self.power, out=rhs[:, r])
+            if h == 1:  # zgbtrs copies the kept right-hand sides (no overwrite)
+                np.multiply(self._f_planes, w**self.power, out=op.rhs[:, r])
+                Y = lu.solve(op.rhs)
             else:  # F_h = 0 for h ≥ 2
-                rhs = op.rhs[:, :r].copy(order="F")
-            Y = lu.solve(rhs, overwrite=True)
+                Y = lu.solve(op.rhs[:, :r])
             cols = Y.shape[1]
-            g[h - 1, 0, :, :cols] = Y[op.qrows]
-            if keep is not None:
-                self._plane_px[h, w] = Y[keep]
+            Yr = Y[rows]
+            g[h - 1, 0, :, :cols] = Yr[: 2 * r]
+            if self._outputs is not None:
+                self._plane_px[h, w] = Yr[2 * r :]
             if derivative:
                 base, slope = op.dS[h]
                 dband = slope * w
@@ -657,19 +661,16 @@ class LinearStructure:
                 V = np.empty((r, n), dtype=complex)
                 for j in range(r):  # L'ᵀ [Y+; Y−] column by column (zgbmv)
                     V[j] = blas.zgbmv(n, n, b, b, 1.0, dband, Y[:, j], trans=1)
-                YT = Y.T.reshape(cols, 2, m).transpose(1, 2, 0)  # (2, m, columns): the halves
-                P = np.matmul(V.reshape(r, 2, m).transpose(1, 0, 2), YT)  # (2, r, columns)
-                g[h - 1, 1, :, :cols] = P.reshape(2 * r, cols)
+                # [V+ᵀ Y+; V−ᵀ Y−] as one product: V's halves masked onto 2r rows
+                g[h - 1, 1, :, :cols] = (V[op.half_of] * op.mask).dot(Y)
+        if derivative and w != 0 and self.power:  # ∂F_1/∂Ω = (p/Ω) F_1: in g' (see the setup)
+            g[0, 1, :, r] -= self.power / w * g[0, 0, :, r]
         out = op.template.copy()
         out[op.dest] = g.reshape(2 * H, -1).dot(op.McT).view(float).ravel()[op.src]
         HdH = out[: 2 * N * N].reshape(2 * N, N)
-        U, dU = out[2 * N * N : 2 * N * N + N], out[2 * N * N + N :]
         if not derivative:
-            return HdH[:N], U, None, None, None
-        k = B.shape[1]
-        if w != 0 and self.power:  # ∂F_1/∂Ω = (p/Ω) F_1 on the loaded harmonic
-            dU[k : 3 * k] += self.power / w * U[k : 3 * k]
-        return HdH[:N], U, HdH[N:], dU, HdH
+            return HdH[:N], out[2 * N * N : 2 * N * N + N], None, None, None
+        return HdH[:N], out[2 * N * N : 2 * N * N + N], HdH[N:], out[2 * N * N + N :], HdH
 
     def _plane_transfer(self, h: int, w: float):
         """transfer(h, Ω) from the rows of Y = L⁻¹ [[Q; Q], U Π F] kept by
@@ -678,7 +679,7 @@ class LinearStructure:
         Yk = self._plane_px.get((h, w))
         if Yk is None:
             return None
-        op, (_, _, gop, gom) = self._plane_ops, self._plane_outputs()
+        op, (_, _, gop, gom, _) = self._plane_ops, self._plane_outputs()
         r, ro = op.r, gop.shape[0]
         top, bottom = Yk[:ro], Yk[ro:]
         T = 0.5 * (gom.T @ top[:, :r] @ op.gp + gop.T @ bottom[:, :r] @ op.gm)
