@@ -37,8 +37,8 @@ def _compare(hb, ref, speeds, scale, P):
     rng = np.random.default_rng(3)
     hb.record_outputs(P)
     ref.record_outputs(P)
-    for w in speeds:
-        x = rng.normal(size=hb.n_unknowns) * scale
+    X = rng.normal(size=(len(speeds), hb.n_unknowns)) * scale
+    for x, w in zip(X, speeds, strict=True):
         for got, want in zip(hb.receptance(w), ref.receptance(w), strict=True):
             _close(got, want)
         for got, want in zip(hb.residual(x, w), ref.residual(x, w), strict=True):
@@ -48,6 +48,8 @@ def _compare(hb, ref, speeds, scale, P):
         assert all(hb.linear.transfer(h, w) is not None for h in range(hb.n_harmonics + 1))
         _close(hb.responses(x[None], np.array([w]), P)[0], ref.responses(x[None], [w], P)[0])
         _close(hb.receptance(w, derivative=False)[1], ref.receptance(w)[1])
+    # all points at once (the batched recovery of the fast paths' records)
+    _close(hb.responses(X, np.array(speeds), P), ref.responses(X, speeds, P))
 
 
 def _cubic_damper_law():

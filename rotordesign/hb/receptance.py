@@ -687,6 +687,39 @@ class LinearStructure:
             return T, gom.T @ top[:, r] + gop.T @ bottom[:, r]
         return T, np.zeros(T.shape[0], dtype=complex)
 
+    def recorded_responses(self, speeds, F: np.ndarray, n_harmonics: int, k: int):
+        """Pᵀ q_h (p × H+1 × m phasors) at the points with nonlinear-force coefficients F
+        (p × k(2H + 1)) from what :meth:`real_operators` or :meth:`plane_operators` recorded,
+        all points in a few batched products; None unless every speed was recorded so.
+        (The per-point, per-harmonic :meth:`transfer` conversion cost ~15 µs a call: more
+        than the solve it saves, at every point of a branch.)"""
+        p = len(speeds)
+        if self._real_px and all(w in self._real_px for w in speeds):
+            PX = np.array([self._real_px[w] for w in speeds])  # (p, m nc, k nc + 1)
+            c = (np.matmul(PX[:, :, :-1], F[:, :, None])[:, :, 0] + PX[:, :, -1]).reshape(
+                p, 2 * n_harmonics + 1, -1
+            )
+            return np.concatenate([c[:, :1] + 0j, c[:, 1::2] - 1j * c[:, 2::2]], axis=1)
+        static = self._transfers.get((0, 0.0))
+        keys = [(h, w) for w in speeds for h in range(1, n_harmonics + 1)]
+        if static is None or not self._plane_px or not all(q in self._plane_px for q in keys):
+            return None
+        op, (_, _, gop, gom, _) = self._plane_ops, self._plane_outputs()
+        r, ro, H = op.r, gop.shape[0], n_harmonics
+        Yk = np.zeros((p, H, 2 * ro, r + 1), dtype=complex)
+        for i, q in enumerate(keys):  # h ≥ 2 has no load column: left zero
+            y = self._plane_px[q]
+            Yk[i // H, i % H, :, : y.shape[1]] = y
+        c = F.reshape(p, 2 * H + 1, k)
+        Fh = c[:, 1::2] - 1j * c[:, 2::2]  # (p, H, k) phasors of h ≥ 1
+        # ½ Y± γ± F_h + y_F±, then γo∓ᵀ: Pᵀ D_h⁻¹ (B F_h + F_ext,h) (see _plane_transfer)
+        top = 0.5 * np.matmul(Yk[:, :, :ro, :r], (Fh @ op.gp.T)[..., None])[..., 0]
+        bottom = 0.5 * np.matmul(Yk[:, :, ro:, :r], (Fh @ op.gm.T)[..., None])[..., 0]
+        out = np.empty((p, H + 1, gop.shape[1]), dtype=complex)
+        out[:, 1:] = (top + Yk[:, :, :ro, r]) @ gom + (bottom + Yk[:, :, ro:, r]) @ gop
+        out[:, 0] = c[:, 0] @ static[0].T + static[1]
+        return out
+
     def _harmonic_banded(self, h: int, w: float, B: np.ndarray, derivative: bool):
         """``harmonic`` for h ≥ 1 on the banded path: see the module docstring."""
         if self.split is not None:

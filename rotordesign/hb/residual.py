@@ -308,6 +308,13 @@ class HarmonicBalance:
         """:meth:`response` of many points (p × H+1 × m); one batched product where the
         transfers were recorded (see :meth:`record_outputs`), a solve per point elsewhere."""
         lin, nc, k = self._lin, self.basis.n_coef, self.k
+        if placement is self._recorded_from and k and len(speeds):
+            # the fast paths' records (receptance.py), all points at once, if every one is there
+            batched = getattr(lin, "recorded_responses", lambda *a: None)
+            F = np.array([self.nonlinear_forces(x, w) for x, w in zip(X, speeds, strict=True)])
+            out = batched(speeds, F, self.n_harmonics, k)
+            if out is not None:
+                return out
         hits = [[lin.transfer(h, w) for h in range(self.n_harmonics + 1)] for w in speeds]
         if placement is not self._recorded_from or not k or any(None in t for t in hits):
             return np.stack(
