@@ -10,6 +10,12 @@ N samples, built once per (laws, N) and shared by every HB; the DFT products are
 An unrolled SX expression of the whole AFT (the first version) grew as N · H² · k² and cost
 294 000 instructions and 5 s to build at H = 7 on the paper rotor; this costs ~12 000 law
 instructions and a few small matrix products per call, and milliseconds to build.
+
+Per call the fixed cost dominates for small models (each NumPy call costs 1–5 µs on the 2-core
+machine), so :meth:`SampledAFT.parts` makes five: [E; E'] X into the law's input buffers, the
+law (which takes Ω and scales V = Ω V̂ itself), G [f, ∂f/∂v V̂] and [GE, GE'] [∂f/∂u; Ω ∂f/∂v]
+read straight from its output buffers, and the (c, d, a, b) gather (none for k = 1). Measured
+(issue 15): the Duffing H = 7 residual at a kept speed 77 → 38 µs, the paper rotor's 96 → 63 µs.
 """
 
 from __future__ import annotations

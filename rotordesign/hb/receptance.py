@@ -30,6 +30,20 @@ Measured on the paper rotor, 1 thread, shared 2-core VM: ``harmonic(1, Ω, B, Tr
 → 113–131 µs (min over repeats; medians 300 → 200 µs), of which ~70 µs is zgbtrf + zgbtrs + zgbmv
 and ~20 µs the two band combinations ``c @ S``.
 With the plane split: 121–130 → 87–93 µs (min of 4000 calls; medians 230 → 160–166 µs).
+
+HarmonicBalance takes the real operators of all harmonics from one of two fast paths (issue 15;
+``harmonic`` and ``harmonics`` stay, as the reference and for recovery):
+
+* :meth:`LinearStructure.real_operators`, small dense models (n (2H + 1) ≤ ``REAL_LIMIT``, the
+  Duffing oscillator): the real block-diagonal A(Ω) of all harmonics from three stored
+  matrices, one dgesv and one dgetrs; H_op, U_ext come out in the HB layout.
+* :meth:`LinearStructure.plane_operators`, the plane split with complex-symmetric halves: solves
+  for the r plane-1 DOFs that B touches (r = 1 for an SFD: 2 right-hand sides instead of 5) and
+  maps the halves' receptances onto the real 2k × 2k blocks with one fixed matrix.
+
+Both record only what the response needs (a few rows), converted for a whole branch at once by
+:meth:`LinearStructure.recorded_responses`. Measured, residual at a new speed: Duffing H = 7
+~300 → ~90 µs, paper rotor ~410 → ~240 µs (medians of 1200 and 900 calls, 1 thread).
 """
 
 from __future__ import annotations
