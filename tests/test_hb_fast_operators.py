@@ -103,6 +103,23 @@ def test_plane_operators_equal_the_plane_split_solves(H):
     _compare(hb, _reference(hb), [2500 / RPM, 4200 / RPM], 3e-6, P)  # ε < 1: finite forces
 
 
+def test_no_harmonics_and_no_elements_take_the_generic_path():
+    """H = 0 (only the static balance) and a rotor without nonlinear elements: no fast path,
+    residuals as the reference (regression: the plane path failed on H = 0)."""
+    import dataclasses
+
+    model = load_model("studies/paper_rotor.yaml", {"supports.support1.sfd": SFD})
+    system = rotor_system(model, assemble(model))
+    for hb, x in (
+        (HarmonicBalance(system, 0), np.full(2, 1e-7)),
+        (HarmonicBalance(dataclasses.replace(system, nonlinear=()), 1), np.zeros(0)),
+    ):
+        assert not (hb._plane_path or hb._real_path)
+        for got, want in zip(hb.residual(x, 3000 / RPM), _reference(hb).residual(x, 3000 / RPM),
+                             strict=True):  # fmt: skip
+            _close(got, want)
+
+
 def test_real_operators_report_a_singular_dynamic_stiffness():
     """Undamped 1-DOF at exactly its natural frequency (D_1 = 0): a LinAlgError, as the
     complex solve raised."""

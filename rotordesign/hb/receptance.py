@@ -539,9 +539,10 @@ class LinearStructure:
         return T, PX[ra : ra + m, -1] - 1j * PX[rb : rb + m, -1]
 
     # --- the plane-split path's real operators ---------------------------------------------
-    def has_plane_operators(self, k: int) -> bool:
-        """Whether :meth:`plane_operators` serves this structure (isotropic, symmetric halves)."""
-        return self.split is not None and self.half_symmetric and k > 0
+    def has_plane_operators(self, n_harmonics: int, k: int) -> bool:
+        """Whether :meth:`plane_operators` serves this structure (isotropic, symmetric halves)
+        and size (H = 0 has no harmonic to solve: the generic path)."""
+        return self.split is not None and self.half_symmetric and k > 0 and n_harmonics > 0
 
     def _plane_setup(self, n_harmonics: int, B: np.ndarray) -> tuple:
         """What :meth:`plane_operators` needs that does not depend on Ω, for the last B and H.

@@ -55,7 +55,9 @@ class HarmonicBalance:
         self._real_path = getattr(self._lin, "has_real_operators", lambda *a: False)(
             n_harmonics, self.k
         )
-        self._plane_path = getattr(self._lin, "has_plane_operators", lambda *a: False)(self.k)
+        self._plane_path = getattr(self._lin, "has_plane_operators", lambda *a: False)(
+            n_harmonics, self.k
+        )
         # amplitudes from the orbit's mean (its 0th harmonic) unless the rotor rests on the axis
         self.about_mean = not rests_on_axis(system)
 
