@@ -51,6 +51,13 @@ class HarmonicBalance:
         self._recorded_from = self._recorded = None  # see record_outputs
         self._blocks: np.ndarray | None = None  # see _harmonic_blocks
         self._slices = system.local_slices()  # (a CasADi size query per element: kept)
+        # fast paths of LinearStructure (a SpeedDependentStructure has neither)
+        self._real_path = getattr(self._lin, "has_real_operators", lambda *a: False)(
+            n_harmonics, self.k
+        )
+        self._plane_path = getattr(self._lin, "has_plane_operators", lambda *a: False)(
+            n_harmonics, self.k
+        )
         # amplitudes from the orbit's mean (its 0th harmonic) unless the rotor rests on the axis
         self.about_mean = not rests_on_axis(system)
 
@@ -128,15 +135,26 @@ class HarmonicBalance:
         The last result is kept: Newton at fixed speed (and continuation's constant-speed
         corrector) then factorises the linear structure once per speed, not once per iterate.
         """
+        return self._receptance_kept(speed, derivative)[0]
+
+    def _receptance_kept(self, speed: float, derivative: bool):
+        """(the operators of :meth:`receptance`, [H_op; dH_op/dΩ] stacked or None), kept."""
         hit = self._last_receptance
         if hit is not None and hit[0] == speed and (hit[1] or not derivative):
             return hit[2]
-        out = self._receptance(speed, derivative)
-        self._last_receptance = (speed, derivative, out)
-        return out
+        if self._plane_path:  # plane split: built directly, the stacked form too (receptance.py)
+            *out, stacked = self._lin.plane_operators(self.n_harmonics, speed, self.B, derivative)
+            out = tuple(out)
+        else:
+            out = self._receptance(speed, derivative)
+            stacked = np.concatenate([out[0], out[2]]) if derivative else None
+        self._last_receptance = (speed, derivative, (out, stacked))
+        return out, stacked
 
     def _receptance(self, speed: float, derivative: bool):
         nc, k, H = self.basis.n_coef, self.k, self.n_harmonics
+        if self._real_path:  # small dense model: the real operators in one LU (receptance.py)
+            return self._lin.real_operators(H, speed, self.B, derivative)
         Hop, dHop = np.zeros((nc * k, nc * k)), np.zeros((nc * k, nc * k))
         U, dU = np.zeros(nc * k), np.zeros(nc * k)
         H0, U0, dH0, dU0 = self._lin.harmonic(0, speed, self.B, derivative)
@@ -169,12 +187,15 @@ class HarmonicBalance:
 
     def residual(self, x: np.ndarray, speed: float, params=None):
         """R(x, Ω), ∂R/∂x, ∂R/∂Ω (displacement units)."""
-        Hop, U, dHop, dU = self.receptance(speed)
+        (Hop, U, dHop, dU), HdH = self._receptance_kept(speed, True)
         if self.k == 0:
             return x - U, np.eye(x.size), -dU
-        A = self._aft.stacked(x, speed, self.params if params is None else params)
-        HA = Hop @ A  # Hop [F, ∂F/∂Ω, ∂F/∂X]: one product
-        return x - HA[:, 0] - U, self._eye - HA[:, 2:], -(dHop @ A[:, 0]) - HA[:, 1] - dU
+        FF, J = self._aft.parts(x, speed, self.params if params is None else params)
+        n = x.size
+        # [H_op; dH_op/dΩ] [F, ∂F/∂Ω]: the four products the residual needs, in one call (the
+        # .dot method: ~2 µs less per small product than the @ operator)
+        P = HdH.dot(FF.T)
+        return x - P[:n, 0] - U, self._eye - Hop.dot(J), -(P[n:, 0] + P[:n, 1] + dU)
 
     def static_guess(self, speed: float = 0.0) -> np.ndarray:
         """The rotor at rest: c₀ = Bᵀ q₀ of the static equilibrium (with the stiffness at
@@ -289,6 +310,13 @@ class HarmonicBalance:
         """:meth:`response` of many points (p × H+1 × m); one batched product where the
         transfers were recorded (see :meth:`record_outputs`), a solve per point elsewhere."""
         lin, nc, k = self._lin, self.basis.n_coef, self.k
+        if placement is self._recorded_from and k and len(speeds):
+            # the fast paths' records (receptance.py), all points at once, if every one is there
+            batched = getattr(lin, "recorded_responses", lambda *a: None)
+            F = np.array([self.nonlinear_forces(x, w) for x, w in zip(X, speeds, strict=True)])
+            out = batched(speeds, F, self.n_harmonics, k)
+            if out is not None:
+                return out
         hits = [[lin.transfer(h, w) for h in range(self.n_harmonics + 1)] for w in speeds]
         if placement is not self._recorded_from or not k or any(None in t for t in hits):
             return np.stack(
@@ -310,17 +338,28 @@ class HarmonicBalance:
         return E @ x.reshape(self.basis.n_coef, self.k)
 
     def max_measures(self, x: np.ndarray, n_samples: int = 256) -> dict[str, float]:
-        """Largest validity measure (e.g. ε) over one period, per element that has one."""
-        u, out = self.local_orbit(x, n_samples), {}
-        for e, sl in zip(self.system.nonlinear, self._slices, strict=True):
-            if e.law.measure is not None:
-                key = (e.name, n_samples)
-                if key not in self._measures:
-                    self._measures[key] = Buffered(mapped(e.law.measure, n_samples))
-                if (key, "P") not in self._measures:  # mapped inputs are repeated
-                    self._measures[key, "P"] = np.tile(e.params[:, None], (1, n_samples))
-                vals = self._measures[key](u[:, sl].T, self._measures[key, "P"])[0]
-                out[e.name] = float(np.max(vals))
+        """Largest validity measure (e.g. ε) over one period, per element that has one.
+
+        Called at every continuation point: the orbit samples are written straight into each
+        measure Function's input buffer (its column-major k × n is row-major n × k) and the
+        repeated parameters once, when the buffer is made."""
+        plan = self._measures.get(n_samples)
+        if plan is None:
+            E = self._sampling.get(n_samples)
+            if E is None:
+                tau = 2 * np.pi * np.arange(n_samples) / n_samples
+                E = self._sampling[n_samples] = basis_matrix(self.n_harmonics, tau)
+            plan = self._measures[n_samples] = [E]
+            for e, sl in zip(self.system.nonlinear, self._slices, strict=True):
+                if e.law.measure is not None:
+                    f = Buffered(mapped(e.law.measure, n_samples))
+                    f.views[1][...] = e.params[:, None]  # mapped inputs are repeated
+                    plan.append((e.name, sl, f, f.views[0].T))
+        coef, out = x.reshape(self.basis.n_coef, self.k), {}
+        for name, sl, f, u in plan[1:]:
+            np.dot(plan[0], coef[:, sl], out=u)
+            f.trigger()
+            out[name] = float(f.res[0].max())
         return out
 
     def mean_measures(self, x: np.ndarray) -> dict[str, float]:
