@@ -106,6 +106,7 @@ class Scaled:
         self.problem, self.ls = problem, float(lam_scale)
         self.xs = np.asarray(x_scale, dtype=float)
         self.rs = np.asarray(r_scale, dtype=float)
+        self._rs_column = np.reshape(self.rs, (-1, 1))
 
     def split(self, y: np.ndarray) -> tuple[np.ndarray, float]:
         return y[:-1] * self.xs, float(y[-1] * self.ls)
@@ -117,8 +118,9 @@ class Scaled:
         x, lam = self.split(y)
         R, Jx, Jl = self.problem.residual(x, lam)
         J = np.empty((Jx.shape[0], Jx.shape[1] + 1))
-        J[:, :-1], J[:, -1] = Jx * self.xs, Jl * self.ls
-        J /= np.reshape(self.rs, (-1, 1))
+        np.multiply(Jx, self.xs, out=J[:, :-1])  # written in place: no temporaries per call
+        np.multiply(Jl, self.ls, out=J[:, -1])
+        J /= self._rs_column
         return R / self.rs, J
 
     def tangent(self, J: np.ndarray, previous: np.ndarray) -> np.ndarray:
@@ -148,6 +150,7 @@ class Scaled:
         10·tol once the Newton update has stalled at round-off), never on a predicted one.
         """
         y, stalled = y_pred.copy(), False
+        A = b = None  # the bordered system [J; tᵀ], allocated at the first Newton update
         for it in range(settings.max_iter + 1):
             try:
                 R, J = self.eval(y)
@@ -158,8 +161,12 @@ class Scaled:
                 return None
             if res < settings.tol or (stalled and res < 10 * settings.tol):
                 return y, J, max(it, 1)
-            A, b = np.empty((J.shape[0] + 1, J.shape[1])), np.empty(J.shape[0] + 1)
-            A[:-1], A[-1], b[:-1], b[-1] = J, t, -R, -(t @ (y - y_pred))
+            if A is None:
+                A, b = np.empty((J.shape[0] + 1, J.shape[1]), order="F"), np.empty(J.shape[0] + 1)
+                A[-1] = t
+            A[:-1] = J
+            np.negative(R, out=b[:-1])
+            b[-1] = -(t @ (y - y_pred))
             dy = solve_small(A, b)
             if not math.isfinite(float(dy.sum())):
                 return None
@@ -184,7 +191,9 @@ def orientation(J: np.ndarray, t: np.ndarray) -> float:
 
 def _lu_sign(lu: np.ndarray, piv: np.ndarray) -> float:
     """Sign of the determinant from LAPACK's LU: pivots' signs and the row swaps."""
-    negative = np.count_nonzero(np.diagonal(lu) < 0) + np.count_nonzero(piv != _arange(piv.size))
+    negative = int(np.count_nonzero(lu.diagonal() < 0)) + int(
+        np.count_nonzero(piv - _arange(piv.size))
+    )
     return -1.0 if negative % 2 else 1.0
 
 
