@@ -9,7 +9,8 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
-from scipy.linalg import lapack
+import scipy.sparse as sp
+from scipy.linalg import blas, lapack
 
 
 def banded_lu(ab: np.ndarray, kl: int, ku: int, what: str) -> Callable[[np.ndarray], np.ndarray]:
@@ -29,3 +30,38 @@ def banded_lu(ab: np.ndarray, kl: int, ku: int, what: str) -> Callable[[np.ndarr
         return x
 
     return solve
+
+
+def entries(A) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[int, int]]:
+    """(rows, cols, data, shape) of the sparse (or dense) A, duplicates summed; read off a
+    canonical csc matrix's arrays (no COO conversion)."""
+    A = sp.csc_matrix(A)
+    A.sum_duplicates()
+    cols = np.repeat(np.arange(A.shape[1]), np.diff(A.indptr))
+    return A.indices, cols, A.data, A.shape
+
+
+def half_bandwidth(A) -> int:
+    """max |i − j| over the stored entries of the sparse (or dense) matrix A."""
+    rows, cols, _, _ = entries(A)
+    return int(np.abs(rows - cols).max(initial=0))
+
+
+def sparse_banded_lu(A, what: str) -> Callable[[np.ndarray], np.ndarray]:
+    """:func:`banded_lu` of the sparse (or dense) real or complex A, its band storage built from
+    its entries."""
+    rows, cols, data, shape = entries(A)
+    b = int(np.abs(rows - cols).max(initial=0))
+    ab = np.zeros((3 * b + 1, shape[1]), dtype=data.dtype, order="F")
+    ab[2 * b + rows - cols, cols] = data
+    return banded_lu(ab, b, b, what)
+
+
+def sparse_banded_matvec(A) -> Callable[[np.ndarray], np.ndarray]:
+    """x ↦ A x for a real sparse (or dense) A by BLAS's band product dgbmv: a few µs where a
+    scipy.sparse product costs tens (ARPACK's generalised mode calls it for every M-product)."""
+    rows, cols, data, (m, n) = entries(A)
+    b = int(np.abs(rows - cols).max(initial=0))
+    a = np.zeros((2 * b + 1, n), order="F")  # dgbmv: a[b + i − j, j] = A[i, j]
+    a[b + rows - cols, cols] = data
+    return lambda x: blas.dgbmv(m, n, b, b, 1.0, a, x)

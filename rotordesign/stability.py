@@ -502,11 +502,12 @@ def reduced_system(system, speed_max: float, n_harmonics: int = 1, factor: float
     Sparse throughout (cost ∝ n): the low modes by shift-invert Lanczos (:func:`low_modes`) —
     of one bending plane where K and M split into two identical planes
     (:mod:`rotordesign.hb.planes`; the other plane's modes are its mirror images, so no doubled
-    eigenvalue reaches Lanczos) — and K⁻¹B by one sparse LU.
+    eigenvalue reaches Lanczos) — and K⁻¹B by one LU (:func:`_lu`: banded for an FE shaft).
     """
     import scipy.linalg as sl
 
-    from rotordesign.hb.planes import plane_split
+    from rotordesign.hb.planes import split_entries
+    from rotordesign.linalg import entries
     from rotordesign.system import LinearElement, NonlinearElement, SecondOrderSystem
 
     M, K, C, G = (sp.csc_matrix(A, dtype=float) for A in (system.M, system.K, system.C, system.G))
@@ -517,7 +518,9 @@ def reduced_system(system, speed_max: float, n_harmonics: int = 1, factor: float
     Kb = sp.csc_matrix(system.stiffness(0.5 * speed_max), dtype=float) if tabulated else K
     w_cut = max(factor, 2 * n_harmonics + 2) * speed_max
     n_min = min(20, n)
-    split = plane_split(Kb, M, Kb, sp.csc_matrix((n, n)), system.dof_labels)  # K, M only
+    ke, me = entries(Kb)[:3], entries(M)[:3]
+    none = (np.zeros(0, dtype=int), np.zeros(0, dtype=int), np.zeros(0))
+    split = split_entries([ke, me, ke, none], system.dof_labels, n)  # K, M only
     if split is None:
         modes = low_modes(Kb, M, w_cut**2, n_min)
     else:
@@ -565,10 +568,11 @@ def low_modes(K, M, w2_max: float, n_min: int) -> np.ndarray:
     """M-orthonormal undamped modes of (K, M) (sparse, K positive definite) with ω² < w2_max,
     at least ``n_min`` of them, in ascending order, (n × m).
 
-    Dense up to ``DENSE_MODES`` DOFs; above, ARPACK in shift-invert mode about 0 (one sparse LU
-    of K) for a growing number of modes until the last one found lies above w2_max. ARPACK
-    failures (no convergence, or errors such as "no shifts could be applied") are retried with a
-    larger Krylov space and then answered by the dense solve, which always works.
+    Dense up to ``DENSE_MODES`` DOFs; above, ARPACK in shift-invert mode about 0 (one LU of K,
+    :func:`_lu`; M-products by BLAS's band product for a banded M) for a growing number of
+    modes until the last one found lies above w2_max. ARPACK failures (no convergence, or errors
+    such as "no shifts could be applied") are retried with a larger Krylov space and then
+    answered by the dense solve, which always works.
     """
     import scipy.linalg as sl
 
@@ -577,9 +581,10 @@ def low_modes(K, M, w2_max: float, n_min: int) -> np.ndarray:
     if n > DENSE_MODES:
         count, lu = max(n_min, 20), _lu(K)
         op = spl.LinearOperator((n, n), matvec=lu.solve, dtype=float)
+        M_op = _band_operator(M)
         v0 = np.ones(n)  # deterministic start: the same modes every run
         while count < n // 2:
-            found = _arpack_modes(K, M, op, count, v0)
+            found = _arpack_modes(K, M_op, op, count, v0)
             if found is None:
                 break  # ARPACK failed twice: dense below
             w2, phi = found
@@ -594,13 +599,37 @@ def low_modes(K, M, w2_max: float, n_min: int) -> np.ndarray:
     return phi
 
 
+BAND_LU = 32  # half-bandwidths up to this: LAPACK's banded LU (an FE shaft in node order)
+
+
 def _lu(A):
-    """Sparse LU; natural order for a banded matrix (an FE shaft: COLAMD's reordering would
-    only add fill), the fill-reducing order otherwise."""
+    """A solver of the real sparse A (``.solve(rhs)``): LAPACK's banded LU for a narrow band (an
+    FE shaft in node order; as exact as SuperLU, without its per-solve overhead: ARPACK's
+    shift-invert calls it dozens of times, 0.40 → 0.03 ms per solve at 1288 DOFs), SuperLU with
+    the fill-reducing order otherwise."""
+    from rotordesign.linalg import half_bandwidth, sparse_banded_lu
+
     A = sp.csc_matrix(A)
-    coo = A.tocoo()
-    band = int(np.abs(coo.row - coo.col).max(initial=0))
-    return spl.splu(A, permc_spec="NATURAL" if band <= 32 else "COLAMD")
+    band = half_bandwidth(A)
+    if band <= BAND_LU:
+        return _Solver(sparse_banded_lu(A, "the stiffness K (stability reduction)"))
+    return spl.splu(A, permc_spec="COLAMD")
+
+
+@dataclass(frozen=True)
+class _Solver:
+    solve: Callable[[np.ndarray], np.ndarray]
+
+
+def _band_operator(M):
+    """M as a LinearOperator with BLAS's band product for a narrow band (ARPACK's generalised
+    shift-invert mode asks for ~3 M-products per solve), else M itself."""
+    from rotordesign.linalg import half_bandwidth, sparse_banded_matvec
+
+    band = half_bandwidth(M)
+    if band > BAND_LU:
+        return M
+    return spl.LinearOperator(M.shape, matvec=sparse_banded_matvec(M), dtype=float)
 
 
 def _arpack_modes(K, M, op, count: int, v0: np.ndarray):

@@ -92,14 +92,27 @@ class PlaneSplit:
         return self._unmix(y, 0.5, 0.5 * self._iS)
 
 
-def _pairs(dof_labels: tuple[str, ...] | None, n: int) -> tuple[np.ndarray, np.ndarray] | None:
-    """(p1, p2) from labels ``"<node>.<name>"``, or None unless every DOF is in exactly one pair."""
+def _pairs(dof_labels: tuple[str, ...] | None, n: int):
+    """(p1, p2, rotation) from labels ``"<node>.<name>"`` (``rotation[k]``: p1[k] is a "tz"), or
+    None unless every DOF is in exactly one pair."""
     if not dof_labels or len(dof_labels) != n:
         return None
+    key = (dof_labels, n)
+    if key not in _PAIRS:  # the same labels for every HB and reduction of one model: kept
+        if len(_PAIRS) >= 16:
+            _PAIRS.clear()
+        _PAIRS[key] = _find_pairs(dof_labels, n)
+    return _PAIRS[key]
+
+
+_PAIRS: dict = {}  # (labels, n) → _find_pairs: a Python loop over the labels (~3 ms at 2576)
+
+
+def _find_pairs(dof_labels: tuple[str, ...], n: int):
     index = {label: i for i, label in enumerate(dof_labels)}
     if len(index) != n:
         return None
-    p1, p2 = [], []
+    p1, p2, rotation = [], [], []
     for i, label in enumerate(dof_labels):
         node, _, name = label.rpartition(".")
         if name in PARTNER:
@@ -108,9 +121,13 @@ def _pairs(dof_labels: tuple[str, ...] | None, n: int) -> tuple[np.ndarray, np.n
                 return None
             p1.append(i)
             p2.append(j)
+            rotation.append(name == "tz")
     if 2 * len(p1) != n or len(set(p1) | set(p2)) != n:  # a DOF outside the planes: no split
         return None
-    return np.array(p1), np.array(p2)
+    pairs = np.array(p1), np.array(p2), np.array(rotation, dtype=bool)
+    for p in pairs:
+        p.flags.writeable = False  # shared through _PAIRS
+    return pairs
 
 
 def plane_split(K, M, C, G, dof_labels: tuple[str, ...] | None, rtol: float = 1e-12):
@@ -135,11 +152,10 @@ def split_entries(entries, dof_labels, n: int, rtol: float = 1e-12) -> PlaneSpli
     pairs = _pairs(dof_labels, n)
     if pairs is None:
         return None
-    p1, p2 = pairs
+    p1, p2, rotation = pairs
     m = p1.size
     plane, pos = np.zeros(n, dtype=int), np.empty(n, dtype=int)
     plane[p2], pos[p1], pos[p2] = 1, np.arange(m), np.arange(m)
-    rotation = np.array([dof_labels[i].rpartition(".")[2] == "tz" for i in p1])
 
     layouts: dict[tuple[int, int], tuple] = {}  # per (rows, cols) arrays: matrices may share them
 
