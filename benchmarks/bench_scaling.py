@@ -20,7 +20,8 @@ All on the paper rotor (studies/paper_rotor.yaml) with the SFD of bench_hb.py at
 
 Each series prints the fitted exponent p of time ∝ nᵖ (least squares on log–log over the points
 from 340 DOFs / H = 3 up, where fixed per-call costs no longer dominate) and the ratio of the
-largest to the 176-DOF time.
+largest to the 176-DOF time; for hb also from runs of the two sizes alternated (medians of
+max(repeat, 5) each), which the drifting load of a shared machine biases less.
 """
 
 from __future__ import annotations
@@ -85,10 +86,10 @@ def hb_run(rotor, system, H: int = 1):
 def part_hb(meshes, repeat) -> None:
     print("\nHB FRC (H = 1, stability) against DOFs")
     print(f"  {'DOFs':>6} {'points':>7} {'time [s]':>9} {'ms/point':>9} {'peak memory [MB]':>17}")
-    sizes, times = [], []
+    sizes, times, runs = [], [], {}
     for h in meshes:
         rotor, system = build(h)
-        run = hb_run(rotor, system)
+        run = runs[system.n_dof] = hb_run(rotor, system)
         run()  # first call: builds the law Functions
         t, res = median_time(run, repeat)
         tracemalloc.start()
@@ -101,9 +102,25 @@ def part_hb(meshes, repeat) -> None:
         print(f"  {system.n_dof:>6} {len(res.speeds):>7} {t:>9.3f} {per:>9.2f} {peak:>17.1f}",
               flush=True)  # fmt: skip
     print(f"  fitted exponent (n ≥ 340): time ∝ n^{exponent(sizes, times, 340):.2f}")
-    if 176 in sizes:
+    if 176 in sizes and sizes[-1] != 176:
         ratio = times[-1] / times[sizes.index(176)]
-        print(f"  {sizes[-1]} DOFs / 176 DOFs: {ratio:.2f}× (target ≤ 2×)")
+        print(f"  {sizes[-1]} DOFs / 176 DOFs: {ratio:.2f}× in the series above")
+        # the series measures one size after the other while the shared machine's load drifts:
+        # the ratio again from runs of the two sizes alternated, each the median of as many
+        small, large = alternated(runs[176], runs[sizes[-1]], max(repeat, 5))
+        print(f"  {sizes[-1]} DOFs / 176 DOFs alternated: {large:.3f} s / {small:.3f} s = "
+              f"{large / small:.2f}× (medians of {max(repeat, 5)} each; target ≤ 2×)")  # fmt: skip
+
+
+def alternated(first, second, repeat: int) -> tuple[float, float]:
+    """Medians of ``repeat`` runs of ``first`` and of ``second``, run in turn."""
+    times: tuple[list, list] = ([], [])
+    for _ in range(repeat):
+        for fn, out in zip((first, second), times, strict=True):
+            t0 = time.perf_counter()
+            fn()
+            out.append(time.perf_counter() - t0)
+    return float(np.median(times[0])), float(np.median(times[1]))
 
 
 def part_harmonics(repeat) -> None:
