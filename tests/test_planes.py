@@ -166,3 +166,39 @@ def test_entry_order_does_not_matter(paper):  # noqa: F811
     assert got is not None
     for name in ("p1", "p2", "sign"):
         np.testing.assert_array_equal(getattr(got, name), getattr(expected, name))
+
+
+def test_real_band_combination_equals_complex(paper, monkeypatch):  # noqa: F811
+    """Large halves (``SPLIT_REAL``) combine the bands of D_h in real arithmetic: forced on the
+    paper rotor, the LU factors equal the complex combination's to 1e-15 with the same
+    pivots, and H_h, U_h, their Ω-derivatives equal the dense reference to 5e-10 / 1e-6."""
+    from rotordesign.hb import receptance
+
+    system, B = paper
+    lin = LinearStructure(system)
+    w = 2700.0 / RPM
+    complex_lu = lin._split_lu(1, w).lu
+    monkeypatch.setattr(receptance, "SPLIT_REAL", 0)
+    real_lu = lin._split_lu(1, w).lu
+    np.testing.assert_array_equal(real_lu.piv, complex_lu.piv)
+    assert relative(real_lu.lu, complex_lu.lu) < 1e-15
+    assert_matches_reference(system, LinearStructure(system), 1, w, B, rtol=5e-10)
+
+
+def test_unsymmetric_halves_take_the_general_plane_path(paper):  # noqa: F811
+    """A damper coupling n3.v → n4.v one way only (and its mirror n3.w → n4.w, so the planes
+    stay alike and the split is found) makes C1 unsymmetric: ``half_symmetric`` (read off the
+    band storage) is False, so the fast plane operators, which need symmetric halves, are not
+    used, and the receptances equal the dense reference to 5e-10 / 1e-6, h = 1, 2."""
+    system, B = paper
+    labels = system.dof_labels
+    C = sp.lil_matrix(system.C)
+    for a, b in (("n3.v", "n4.v"), ("n3.w", "n4.w")):
+        C[labels.index(a), labels.index(b)] += 150.0
+    skew = dataclasses.replace(system, C=sp.csc_matrix(C))
+    lin = LinearStructure(skew)
+    assert lin.split is not None and not lin.half_symmetric
+    assert not lin.has_plane_operators(1, B.shape[1])
+    assert LinearStructure(system).half_symmetric
+    for h in (1, 2):
+        assert_matches_reference(skew, lin, h, 3100.0 / RPM, B, rtol=5e-10)

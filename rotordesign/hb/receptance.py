@@ -61,6 +61,7 @@ from rotordesign.units import RPM
 DENSE_LIMIT = 60  # below this many DOFs a dense solve beats scipy's sparse LU overhead
 REAL_LIMIT = 64  # dense models with n (2H + 1) at most this: one real LU of all harmonics
 BAND_LIMIT = 1 / 8  # banded LU when the half-bandwidth is at most this fraction of the DOFs
+SPLIT_REAL = 300  # from this many DOFs per half, _split_lu combines the bands in real arithmetic
 
 
 def place(op: np.ndarray, a: slice, b: slice, Hh: np.ndarray) -> None:
@@ -81,12 +82,6 @@ def _pick(select, X: np.ndarray) -> np.ndarray:
     if select is None:
         return X
     return select @ X if select.ndim == 2 else X[select]
-
-
-def _symmetric(i: np.ndarray, j: np.ndarray, data: np.ndarray) -> bool:
-    """Whether the matrix with entries data at (i, j) (no duplicates) is exactly symmetric."""
-    A = sp.coo_matrix((data, (i, j)), shape=(max(i.max(initial=0), j.max(initial=0)) + 1,) * 2)
-    return (A - A.T).count_nonzero() == 0 if data.size else True
 
 
 class _PlaneOps:
@@ -180,13 +175,14 @@ class LinearStructure:
             self.band = bandwidth if bandwidth <= BAND_LIMIT * n else None
             if self.band is not None:
                 self._band_index = (2 * bandwidth + rows - cols, cols)
-                self._store_bands(rows, cols)
                 data = (self.K, self.M, self.C, self.G)
                 self.split = split_entries([(rows, cols, d) for d in data], system.dof_labels, n)
                 if self.split is not None:
                     self._store_half_bands(rows, cols)
                     if self.half_band >= bandwidth:  # e.g. DOFs not node-major: nothing gained
                         self.split = self.half_band = None
+                if self.split is None:  # the full bands only where the split does not run
+                    self._store_bands(rows, cols)
         exc = system.excitation
         self.f = np.asarray(exc.f_cos, dtype=float) - 1j * np.asarray(exc.f_sin, dtype=float)
         self.power = exc.power
@@ -252,12 +248,15 @@ class LinearStructure:
         S[3, j[g12], 2 * b + i[g12] - j[g12]] = self.G[g12] * sign[j[g12]]
         dS = np.ascontiguousarray(S[1:, :, b : 3 * b + 1])  # zgbmv layout of M1, C1, G12 S
         self._S_half, self._dS_half = S.reshape(4, -1), dS.reshape(3, -1)
+        self._S_half_re = S.real[[0, 1, 3]].reshape(3, -1)  # K1, M1, G12 S: see _split_lu
+        self._C_half_re = S.real[2].ravel()
         # K1, M1, C1, G12 S exactly symmetric (assembled so): then A ∓ iΓ1 is complex symmetric,
         # the transposed solve of _harmonic_planes is a plain one, and both share one zgbtrs
+        # (read off the band storage S[·, j, 2b + i − j] = A[i, j]: A[j + d, j] = A[j, j + d] for
+        # every offset d, a few array comparisons where sparse A − Aᵀ cost ~5 ms at 2576 DOFs)
         self.half_symmetric = all(
-            _symmetric(i[w], j[w], d[w]) for w, d in
-            ((in1, self.K), (in1, self.M), (in1, self.C), (g12, self.G * sign[j]))
-        )  # fmt: skip
+            np.array_equal(S[:, : m - d, 2 * b + d], S[:, d:, 2 * b - d]) for d in range(1, b + 1)
+        )
 
     def _band_lu(self, h: int, w: float) -> BandedLU | SplitBandedLU:
         """zgbtrf of D_h(Ω) (or of its two half systems), built from the stored bands."""
@@ -273,13 +272,21 @@ class LinearStructure:
         halves' band storages side by side are the block-diagonal matrix's (entries outside a
         half are zero, so zgbtrf neither pivots nor fills across the blocks: two LUs in one)."""
         m, b = self.split.p1.size, self.half_band
-        c = np.array([1.0, -((h * w) ** 2), 1j * h * w, h * w * w])  # −i · i hΩ² for A − iΓ1
         ab = np.empty((2, m * (3 * b + 1)), dtype=complex)
-        # one vector-matrix product per half: a (2, 4) @ S matrix product instead was measured
-        # to slow the zgbtrf after it ~3× (60 vs 20 µs), though it costs itself only ~9 µs
-        np.dot(c, self._S_half, out=ab[0])
-        c[3] = -c[3]
-        np.dot(c, self._S_half, out=ab[1])
+        if m >= SPLIT_REAL:
+            # real arithmetic on the real K1, M1, C1, G12 S: the halves differ only in the real
+            # part K1 − (hΩ)² M1 ± hΩ² G12 S and share the imaginary hΩ C1 (measured at 1288 +
+            # 1288 DOFs: ~440 instead of ~490 µs for combination and zgbtrf; the same LU)
+            a, g = (h * w) ** 2, h * w * w
+            ab.real[:] = np.array([[1.0, -a, g], [1.0, -a, -g]]) @ self._S_half_re
+            ab.imag[:] = (h * w) * self._C_half_re
+        else:
+            c = np.array([1.0, -((h * w) ** 2), 1j * h * w, h * w * w])  # −i · i hΩ² for A − iΓ1
+            # one vector-matrix product per half: a (2, 4) @ S matrix product instead was
+            # measured to slow the zgbtrf after it ~3× (60 vs 20 µs), though it costs ~9 µs
+            np.dot(c, self._S_half, out=ab[0])
+            c[3] = -c[3]
+            np.dot(c, self._S_half, out=ab[1])
         return SplitBandedLU(self._factor(ab.reshape(2 * m, 3 * b + 1).T, b, h, w), self.split)
 
     @staticmethod
