@@ -18,6 +18,7 @@ from test_receptance_fast import (  # noqa: F401  (paper: a pytest fixture)
     solve_refined,
 )
 
+from rotordesign.hb.fast_operators import PlaneOperators
 from rotordesign.hb.planes import plane_split, split_entries
 from rotordesign.hb.receptance import LinearStructure, SplitBandedLU
 from rotordesign.units import RPM
@@ -198,7 +199,7 @@ def test_unsymmetric_halves_take_the_general_plane_path(paper):  # noqa: F811
     skew = dataclasses.replace(system, C=sp.csc_matrix(C))
     lin = LinearStructure(skew)
     assert lin.split is not None and not lin.half_symmetric
-    assert not lin.has_plane_operators(1, B.shape[1])
+    assert not PlaneOperators.serves(lin, 1, B.shape[1])
     assert LinearStructure(system).half_symmetric
     for h in (1, 2):
         assert_matches_reference(skew, lin, h, 3100.0 / RPM, B, rtol=5e-10)

@@ -31,19 +31,11 @@ Measured on the paper rotor, 1 thread, shared 2-core VM: ``harmonic(1, Ω, B, Tr
 and ~20 µs the two band combinations ``c @ S``.
 With the plane split: 121–130 → 87–93 µs (min of 4000 calls; medians 230 → 160–166 µs).
 
-HarmonicBalance takes the real operators of all harmonics from one of two fast paths (issue 15;
-``harmonic`` and ``harmonics`` stay, as the reference and for recovery):
-
-* :meth:`LinearStructure.real_operators`, small dense models (n (2H + 1) ≤ ``REAL_LIMIT``, the
-  Duffing oscillator): the real block-diagonal A(Ω) of all harmonics from three stored
-  matrices, one dgesv and one dgetrs; H_op, U_ext come out in the HB layout.
-* :meth:`LinearStructure.plane_operators`, the plane split with complex-symmetric halves: solves
-  for the r plane-1 DOFs that B touches (r = 1 for an SFD: 2 right-hand sides instead of 5) and
-  maps the halves' receptances onto the real 2k × 2k blocks with one fixed matrix.
-
-Both record only what the response needs (a few rows), converted for a whole branch at once by
-:meth:`LinearStructure.recorded_responses`. Measured, residual at a new speed: Duffing H = 7
-~300 → ~90 µs, paper rotor ~410 → ~240 µs (medians of 1200 and 900 calls, 1 thread).
+HarmonicBalance takes the real operators of all harmonics from one of two fast paths built on
+the matrices and solves stored here (:mod:`rotordesign.hb.fast_operators`, issue 15);
+``harmonic`` and ``harmonics`` stay, as the reference and for recovery. Those paths attach
+themselves (:meth:`LinearStructure.attach`), so that :meth:`~LinearStructure.transfer` also
+answers from their records.
 """
 
 from __future__ import annotations
@@ -59,40 +51,12 @@ from rotordesign.system import SecondOrderSystem
 from rotordesign.units import RPM
 
 DENSE_LIMIT = 60  # below this many DOFs a dense solve beats scipy's sparse LU overhead
-REAL_LIMIT = 64  # dense models with n (2H + 1) at most this: one real LU of all harmonics
 BAND_LIMIT = 1 / 8  # banded LU when the half-bandwidth is at most this fraction of the DOFs
 SPLIT_REAL = 300  # from this many DOFs per half, _split_lu combines the bands in real arithmetic
 
 
 def place(op: np.ndarray, a: slice, b: slice, Hh: np.ndarray) -> None:
     op[a, a], op[a, b], op[b, a], op[b, b] = Hh.real, Hh.imag, -Hh.imag, Hh.real
-
-
-def _selection(P: np.ndarray):
-    """What gives Pᵀ X: None for the identity, row indices r (Pᵀ X = X[r]: a gather, exact) when
-    every column of P is a unit vector, as a placement that picks DOFs is, else Pᵀ itself."""
-    rows = np.argmax(np.abs(P), axis=0)
-    if not np.array_equal(P, np.eye(P.shape[0])[:, rows]):
-        return np.ascontiguousarray(P.T)
-    return None if np.array_equal(rows, np.arange(P.shape[0])) else rows
-
-
-def _pick(select, X: np.ndarray) -> np.ndarray:
-    """Pᵀ X with ``select`` from :func:`_selection`."""
-    if select is None:
-        return X
-    return select @ X if select.ndim == 2 else X[select]
-
-
-class _PlaneOps:
-    """What :meth:`LinearStructure.plane_operators` keeps per placement B and H."""
-
-    __slots__ = ("B", "H", "rhs", "qrows", "r", "McT", "template", "dest", "src", "N", "gp",
-                 "gm", "dS", "width", "mask", "half_of")  # fmt: skip
-
-    def __init__(self, *values):
-        for name, value in zip(self.__slots__, values, strict=True):
-            setattr(self, name, value)
 
 
 class BandedLU:
@@ -200,12 +164,7 @@ class LinearStructure:
         self._outputs_planes: np.ndarray | None = None  # likewise, in the plane basis
         self._transfers: dict[tuple[int, float], tuple[np.ndarray, np.ndarray]] = {}
         self._dense_batch: tuple | None = None  # see harmonics: B, h, right-hand sides, iC, iG
-        self._real: tuple | None = None  # see real_operators
-        self._real_px: dict[float, np.ndarray] = {}  # Ω → recorded P_allᵀ A⁻¹ [B_all F]
-        self._real_out: tuple | None = None  # see _real_outputs
-        self._plane_ops: tuple | None = None  # see plane_operators
-        self._plane_px: dict[tuple[int, float], np.ndarray] = {}  # (h, Ω) → recorded products
-        self._plane_out: tuple | None = None  # see _plane_outputs
+        self._fast_paths: list = []  # see attach
 
     @property
     def path(self) -> str:
@@ -367,8 +326,8 @@ class LinearStructure:
         every branch point anyway; the response there is then a product of small matrices."""
         self._outputs = None if P is None else np.asarray(P, dtype=float)
         self._transfers = {}
-        self._real_px = {}
-        self._plane_px = {}
+        for path in self._fast_paths:
+            path.forget()
         # Pᵀ Πᵀ V: Pᵀ D⁻¹ [B F] = (Pᵀ Πᵀ V) L⁻¹ U Π [B F] in _harmonic_planes
         self._outputs_planes = (
             None if P is None or self.split is None else self.split.into_t(self._outputs).T
@@ -451,296 +410,6 @@ class LinearStructure:
         if w != 0:
             dUh[0] += self.power / w * Uh[0]  # ∂F/∂Ω = (p/Ω) F on the loaded harmonic
         return Hh, Uh, -BZ[:, :, :k], dUh
-
-    def has_real_operators(self, n_harmonics: int, k: int) -> bool:
-        """Whether :meth:`real_operators` serves this size (small dense models)."""
-        small = self.n * (2 * n_harmonics + 1) <= REAL_LIMIT
-        return self.dense and small and k > 0 and n_harmonics > 0
-
-    def _real_setup(self, n_harmonics: int, B: np.ndarray) -> tuple:
-        """What :meth:`real_operators` needs that does not depend on Ω, for the last B and H."""
-        hit = self._real
-        if hit is not None and hit[0] is B and hit[1] == n_harmonics:
-            return hit
-        n, k, nc = self.n, B.shape[1], 2 * n_harmonics + 1
-        N = n * nc
-        # A(Ω) = A_K + Ω A_C + Ω² A_Q on the coefficient layout of :mod:`.fourier` (q's rows
-        # c_0, a_1, b_1, ...): block 0 is K, block h the real form [[Dr, Di], [−Di, Dr]] of D_h
-        # acting on (a_h, b_h) (Q_h = a_h − i b_h), Dr = K − h²Ω² M, Di = hΩ C + hΩ² G
-        S = np.zeros((3, nc, n, nc, n))
-        S[0, range(nc), :, range(nc), :] = self.K
-        for h in range(1, n_harmonics + 1):
-            a, b = 2 * h - 1, 2 * h
-            S[1, a, :, b, :], S[1, b, :, a, :] = h * self.C, -h * self.C
-            S[2, a, :, a, :] = S[2, b, :, b, :] = -(h * h) * self.M
-            S[2, a, :, b, :], S[2, b, :, a, :] = h * self.G, -h * self.G
-        # stored transposed: the combination reshaped C-ordered is Aᵀ, so A is Fortran-ordered
-        ST = np.ascontiguousarray(S.reshape(3, N, N).transpose(0, 2, 1)).reshape(3, -1)
-        rhs = np.zeros((N, k * nc + 1), order="F")  # [B_all, F]: the load column set per call
-        rhs[:, : k * nc] = np.kron(np.eye(nc), B)
-        if self.f_static is not None:
-            rhs[:n, -1] = self.f_static
-        select = _selection(np.kron(np.eye(nc), B))  # rows of A⁻¹ [B F] that B_allᵀ picks
-        f = np.concatenate([self.f.real, -self.f.imag])  # F_1 / Ω^p on (a_1, b_1)
-        # per call: [A; −A'] = [[1, Ω, Ω²], [0, −1, −2Ω]] A_(K,C,Q), one product into a buffer
-        coef, AA = np.array([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0]]), np.empty((2, N * N))
-        hit = self._real = (B, n_harmonics, ST, rhs, select, k * nc, f, coef, AA)
-        return hit
-
-    def real_operators(self, n_harmonics: int, w: float, B: np.ndarray, derivative: bool):
-        """(H_op, U_ext, ∂H_op/∂Ω, ∂U_ext/∂Ω) of :class:`~rotordesign.hb.HarmonicBalance` in its
-        real coefficient layout, from one real LU of the block-diagonal A(Ω) of all harmonics
-        (h = 0 included): H_op = B_allᵀ A⁻¹ B_all, U_ext = B_allᵀ A⁻¹ F, ∂(A⁻¹) = −A⁻¹ A' A⁻¹.
-
-        For a small dense model (the 1-DOF Duffing: 15 × 15) one LAPACK dgesv of all harmonics
-        at once costs less than the per-call NumPy overhead of H complex solves and their real
-        2k × 2k reassembly (issue 15: ~220 → ~50 µs per new speed; each NumPy call costs 1–3 µs
-        here, so the calls are few). Partial pivoting never leaves a block of a block-diagonal
-        matrix, so this is each harmonic's own real LU. The outputs are fresh arrays (views of
-        LAPACK's results), never the buffers reused at the next call."""
-        _, _, ST, rhs, select, m, f, coef, AA = self._real_setup(n_harmonics, B)
-        n, N = self.n, rhs.shape[0]
-        coef[0, 1], coef[0, 2], coef[1, 2] = w, w * w, -2 * w
-        np.dot(coef, ST, out=AA)
-        np.multiply(f, w**self.power, out=rhs[n : 3 * n, -1])
-        lu, piv, X, info = lapack.dgesv(AA[0].reshape(N, N).T, rhs, overwrite_a=True)
-        if info != 0:
-            raise np.linalg.LinAlgError(
-                f"the dynamic stiffness at {w * RPM:.6g} rpm is singular (dgesv info = {info}: "
-                "a zero pivot, e.g. an undamped mode at exactly a harmonic of this speed)"
-            )
-        if self._outputs is not None:
-            self._real_px[w] = self._real_outputs(n_harmonics) @ X
-        BX = _pick(select, X)
-        Hop, U = BX[:, :m], BX[:, m]
-        if not derivative:
-            return Hop, U, None, None
-        Z = lapack.dgetrs(lu, piv, AA[1].reshape(N, N).T.dot(X), overwrite_b=True)[0]  # −A⁻¹ A' X
-        BZ = _pick(select, Z)
-        dHop, dU = BZ[:, :m], BZ[:, m]
-        if w != 0 and self.power:  # ∂F_1/∂Ω = (p/Ω) F_1 on the loaded harmonic
-            k = B.shape[1]
-            dU[k : 3 * k] += self.power / w * U[k : 3 * k]
-        return Hop, U, dHop, dU
-
-    def _real_outputs(self, n_harmonics: int) -> np.ndarray:
-        """P_allᵀ for the recorded outputs P (n × m) in the real layout, kept."""
-        hit = self._real_out
-        if hit is None or hit[0] != n_harmonics or hit[1] is not self._outputs:
-            nc = 2 * n_harmonics + 1
-            PT = np.ascontiguousarray(np.kron(np.eye(nc), self._outputs).T)
-            hit = self._real_out = (n_harmonics, self._outputs, PT)
-        return hit[2]
-
-    def _real_transfer(self, h: int, w: float):
-        """transfer(h, Ω) from the recorded P_allᵀ A⁻¹ [B_all F] of :meth:`real_operators`:
-        the a-columns of the real block of D_h⁻¹ B hold (Re, −Im) of the complex one."""
-        PX = self._real_px.get(w)
-        if PX is None:
-            return None
-        m, k = self._outputs.shape[1], self._real[0].shape[1]
-        if h == 0:
-            return PX[:m, :k] + 0j, PX[:m, -1] + 0j
-        ra, rb, ca = (2 * h - 1) * m, 2 * h * m, (2 * h - 1) * k
-        T = PX[ra : ra + m, ca : ca + k] - 1j * PX[rb : rb + m, ca : ca + k]
-        return T, PX[ra : ra + m, -1] - 1j * PX[rb : rb + m, -1]
-
-    # --- the plane-split path's real operators ---------------------------------------------
-    def has_plane_operators(self, n_harmonics: int, k: int) -> bool:
-        """Whether :meth:`plane_operators` serves this structure (isotropic, symmetric halves)
-        and size (H = 0 has no harmonic to solve: the generic path)."""
-        return self.split is not None and self.half_symmetric and k > 0 and n_harmonics > 0
-
-    def _plane_setup(self, n_harmonics: int, B: np.ndarray) -> tuple:
-        """What :meth:`plane_operators` needs that does not depend on Ω, for the last B and H.
-
-        With b1 = B[p1] = Q α, S b2 = S B[p2] = Q β (Q the unit vectors on the r plane-1 DOFs
-        that B touches, α, β exact), U Π B = ½ [Q γ+; Q γ−] and Vᵀ Π B = [Q γ−; Q γ+],
-        γ± = α ± iβ, so with [Y+; Y−] = L⁻¹ [Q; Q] (L = diag(L+, L−), r columns) and
-        y_F = L⁻¹ U Π F, G± = Qᵀ Y±, g_F± = Qᵀ y_F±:
-
-            H_h = ½ (γ−ᵀ G+ γ+ + γ+ᵀ G− γ−),   U_h = γ−ᵀ g_F+ + γ+ᵀ g_F−,
-
-        and, L± being complex symmetric (W = L⁻ᵀ Vᵀ Π B = [Y+ γ−; Y− γ+]), ∂H_h/∂Ω and the
-        load's part of ∂U_h/∂Ω are the same maps, negated, of G'± = Y±ᵀ L±' [Y±, y_F±]. For the
-        SFD (k = 2: v, w of one node) r = 1: two right-hand sides instead of five."""
-        hit = self._plane_ops
-        if hit is not None and hit.B is B and hit.H == n_harmonics:
-            return hit
-        split, H = self.split, n_harmonics
-        m, k, nc, b = split.p1.size, B.shape[1], 2 * n_harmonics + 1, self.half_band
-        N = k * nc
-        rows, gp, gm = self._plane_touched(B)
-        r = rows.size
-        rhs = np.zeros((self.n, r + 1), dtype=complex, order="F")  # [Q; Q], then U Π F
-        rhs[rows, np.arange(r)] = rhs[m + rows, np.arange(r)] = 1.0
-        # [H_h.ravel(), U_h] = Mc g with g = Y[rows, m + rows].ravel(), Y = L⁻¹ rhs (n × r + 1)
-        R, width = k * k + k, r + 1
-        Mc = np.zeros((R, 2 * r, width), dtype=complex)
-        Mc[: k * k, :r, :r] = 0.5 * np.einsum("qa,cb->abqc", gm, gp).reshape(k * k, r, r)
-        Mc[: k * k, r:, :r] = 0.5 * np.einsum("qa,cb->abqc", gp, gm).reshape(k * k, r, r)
-        Mc[k * k :, :r, r], Mc[k * k :, r:, r] = gm.T, gp.T
-        Mc = Mc.reshape(R, -1)
-        # [g; g'] per harmonic (2H rows) times [Mc; −Mc]ᵀ: the negated copy puts signs by indexing
-        McT = np.ascontiguousarray(np.vstack([Mc, -Mc]).T)
-        # flat output: [H_op; ∂H_op/∂Ω] (2N × N), U_ext (N), ∂U_ext/∂Ω (N); the real parts are
-        # read from (g McT).view(float), shape (H, 2 (g, g'), 2R, 2 (re, im))
-        Hh0, Uh0 = self.harmonic(0, 0.0, B, False)[:2]
-        template = np.zeros(2 * N * N + 2 * N)
-        template[: 2 * N * N].reshape(2 * N, N)[:k, :k] = Hh0.real
-        template[2 * N * N : 2 * N * N + k] = Uh0.real
-        dest, src = [], []
-
-        def f(j, col, neg, rho, part):
-            return (((j * 2 + col) * 2 * R + neg * R + rho) * 2) + part
-
-        for j in range(H):
-            s0 = k + 2 * k * j
-            for a in range(k):
-                for c in range(k):
-                    rho = a * k + c
-                    for off, col in ((0, 0), (N, 1)):  # H_op, then ∂H_op/∂Ω = −(Mc g')
-                        for (ra, cb), neg, part in (
-                            ((a, c), col, 0), ((a, k + c), col, 1),
-                            ((k + a, c), 1 - col, 1), ((k + a, k + c), col, 0),
-                        ):  # fmt: skip
-                            dest.append((off + s0 + ra) * N + s0 + cb)
-                            src.append(f(j, col, neg, rho, part))
-            if j == 0:  # the loaded harmonic: U = (Re, −Im) U_h, ∂U = −(Re, −Im) of Mc g'
-                for a in range(k):
-                    rho = k * k + a
-                    for base, col in ((2 * N * N, 0), (2 * N * N + N, 1)):
-                        dest += [base + s0 + a, base + s0 + k + a]
-                        src += [f(0, col, col, rho, 0), f(0, col, 1 - col, rho, 1)]
-        # L_h' = diag(ih C1 + Ω (−2h² M1 ± 2h G12 S)) in zgbmv layout: two stored terms per h
-        dS = [None]
-        for h in range(1, H + 1):
-            M1, C1, G1 = self._dS_half
-            base = np.tile(1j * h * C1, 2)
-            slope = np.concatenate([-2 * h * h * M1 + 2 * h * G1, -2 * h * h * M1 - 2 * h * G1])
-            dS.append((base, slope))
-        mask = np.zeros((2 * r, self.n))  # row j < r: plane-1 half, row r + j: plane-2 half
-        mask[:r, :m], mask[r:, m:] = 1.0, 1.0
-        hit = self._plane_ops = _PlaneOps(
-            B, H, rhs, np.concatenate([rows, m + rows]), r, McT, template, np.array(dest),
-            np.array(src), N, gp, gm, dS, 2 * b + 1, mask, np.tile(np.arange(r), 2),
-        )  # fmt: skip
-        return hit
-
-    def _plane_touched(self, P: np.ndarray):
-        """(rows, γ+, γ−): the plane-1 positions that P (n × c) touches, and with b1 = P[p1],
-        S b2 = S P[p2] there, γ± = b1 ± i S b2 (exact: b1, S b2 vanish elsewhere)."""
-        split = self.split
-        Pf = np.asarray(P, dtype=float)
-        b1, sb2 = Pf[split.p1], split.sign[:, None] * Pf[split.p2]
-        rows = np.flatnonzero(np.any(b1 != 0, axis=1) | np.any(sb2 != 0, axis=1))
-        return rows, b1[rows] + 1j * sb2[rows], b1[rows] - 1j * sb2[rows]
-
-    def _plane_outputs(self) -> tuple:
-        """(rows of Y to gather: the receptance's 2r, then the outputs', γo+, γo−) for the
-        recorded outputs P, as :meth:`_plane_touched`: Pᵀ D⁻¹ b = (Vᵀ Π P)ᵀ L⁻¹ U Π b =
-        γo−ᵀ Y+[rows] + γo+ᵀ Y−[rows]."""
-        hit = self._plane_out
-        if hit is None or hit[0] is not self._outputs or hit[4] is not self._plane_ops:
-            rows, gp, gm = self._plane_touched(self._outputs)
-            m = self.split.p1.size
-            keep = np.concatenate([self._plane_ops.qrows, rows, m + rows])
-            hit = self._plane_out = (self._outputs, keep, gp, gm, self._plane_ops)
-        return hit
-
-    def plane_operators(self, n_harmonics: int, w: float, B: np.ndarray, derivative: bool):
-        """(H_op, U_ext, ∂H_op/∂Ω, ∂U_ext/∂Ω, [H_op; ∂H_op/∂Ω]) of
-        :class:`~rotordesign.hb.HarmonicBalance` in its real layout on the plane-split path,
-        built directly (see :meth:`_plane_setup`): r + 1 right-hand sides per harmonic, r band
-        products, and the real 2k × 2k blocks of all harmonics placed by one gather and one
-        scatter (issue 15: the complex H_h, U_h and their reassembly cost more than the LU;
-        measured on the paper rotor ~300 → ~190 µs per new speed)."""
-        op = self._plane_setup(n_harmonics, B)
-        H, r, N, n, b = op.H, op.r, op.N, self.n, self.half_band
-        g = np.zeros((H, 2, 2 * r, r + 1), dtype=complex)  # [h, 0] = g, [h, 1] = g'
-        rows = op.qrows
-        if self._outputs is not None:
-            if (0, 0.0) not in self._transfers:
-                self.harmonic(0, w, B, False)  # records the static transfer once
-            rows = self._plane_outputs()[1]  # [Q rows, output rows]
-        for h in range(1, H + 1):
-            lu = self.solver_h(h, w).lu
-            if h == 1:  # zgbtrs copies the kept right-hand sides (no overwrite)
-                np.multiply(self._f_planes, w**self.power, out=op.rhs[:, r])
-                Y = lu.solve(op.rhs)
-            else:  # F_h = 0 for h ≥ 2
-                Y = lu.solve(op.rhs[:, :r])
-            cols = Y.shape[1]
-            Yr = Y[rows]
-            g[h - 1, 0, :, :cols] = Yr[: 2 * r]
-            if self._outputs is not None:
-                self._plane_px[h, w] = Yr[2 * r :]
-            if derivative:
-                base, slope = op.dS[h]
-                dband = slope * w
-                dband += base
-                dband = dband.reshape(n, op.width).T
-                V = np.empty((r, n), dtype=complex)
-                for j in range(r):  # L'ᵀ [Y+; Y−] column by column (zgbmv)
-                    V[j] = blas.zgbmv(n, n, b, b, 1.0, dband, Y[:, j], trans=1)
-                # [V+ᵀ Y+; V−ᵀ Y−] as one product: V's halves masked onto 2r rows
-                g[h - 1, 1, :, :cols] = (V[op.half_of] * op.mask).dot(Y)
-        if derivative and w != 0 and self.power:  # ∂F_1/∂Ω = (p/Ω) F_1: in g' (see the setup)
-            g[0, 1, :, r] -= self.power / w * g[0, 0, :, r]
-        out = op.template.copy()
-        out[op.dest] = g.reshape(2 * H, -1).dot(op.McT).view(float).ravel()[op.src]
-        HdH = out[: 2 * N * N].reshape(2 * N, N)
-        if not derivative:
-            return HdH[:N], out[2 * N * N : 2 * N * N + N], None, None, None
-        return HdH[:N], out[2 * N * N : 2 * N * N + N], HdH[N:], out[2 * N * N + N :], HdH
-
-    def _plane_transfer(self, h: int, w: float):
-        """transfer(h, Ω) from the rows of Y = L⁻¹ [[Q; Q], U Π F] kept by
-        :meth:`plane_operators`: with L⁻¹ U Π B = ½ [Y+ γ+; Y− γ−] (:meth:`_plane_setup`),
-        Pᵀ D_h⁻¹ B = ½ (γo−ᵀ Y+ γ+ + γo+ᵀ Y− γ−), Pᵀ D_h⁻¹ F_h = γo−ᵀ y_F+ + γo+ᵀ y_F−."""
-        Yk = self._plane_px.get((h, w))
-        if Yk is None:
-            return None
-        op, (_, _, gop, gom, _) = self._plane_ops, self._plane_outputs()
-        r, ro = op.r, gop.shape[0]
-        top, bottom = Yk[:ro], Yk[ro:]
-        T = 0.5 * (gom.T @ top[:, :r] @ op.gp + gop.T @ bottom[:, :r] @ op.gm)
-        if Yk.shape[1] > r:
-            return T, gom.T @ top[:, r] + gop.T @ bottom[:, r]
-        return T, np.zeros(T.shape[0], dtype=complex)
-
-    def recorded_responses(self, speeds, F: np.ndarray, n_harmonics: int, k: int):
-        """Pᵀ q_h (p × H+1 × m phasors) at the points with nonlinear-force coefficients F
-        (p × k(2H + 1)) from what :meth:`real_operators` or :meth:`plane_operators` recorded,
-        all points in a few batched products; None unless every speed was recorded so.
-        (The per-point, per-harmonic :meth:`transfer` conversion cost ~15 µs a call: more
-        than the solve it saves, at every point of a branch.)"""
-        p = len(speeds)
-        if self._real_px and all(w in self._real_px for w in speeds):
-            PX = np.array([self._real_px[w] for w in speeds])  # (p, m nc, k nc + 1)
-            c = (np.matmul(PX[:, :, :-1], F[:, :, None])[:, :, 0] + PX[:, :, -1]).reshape(
-                p, 2 * n_harmonics + 1, -1
-            )
-            return np.concatenate([c[:, :1] + 0j, c[:, 1::2] - 1j * c[:, 2::2]], axis=1)
-        static = self._transfers.get((0, 0.0))
-        keys = [(h, w) for w in speeds for h in range(1, n_harmonics + 1)]
-        if static is None or not self._plane_px or not all(q in self._plane_px for q in keys):
-            return None
-        op, (_, _, gop, gom, _) = self._plane_ops, self._plane_outputs()
-        r, ro, H = op.r, gop.shape[0], n_harmonics
-        Yk = np.zeros((p, H, 2 * ro, r + 1), dtype=complex)
-        for i, q in enumerate(keys):  # h ≥ 2 has no load column: left zero
-            y = self._plane_px[q]
-            Yk[i // H, i % H, :, : y.shape[1]] = y
-        c = F.reshape(p, 2 * H + 1, k)
-        Fh = c[:, 1::2] - 1j * c[:, 2::2]  # (p, H, k) phasors of h ≥ 1
-        # ½ Y± γ± F_h + y_F±, then γo∓ᵀ: Pᵀ D_h⁻¹ (B F_h + F_ext,h) (see _plane_transfer)
-        top = 0.5 * np.matmul(Yk[:, :, :ro, :r], (Fh @ op.gp.T)[..., None])[..., 0]
-        bottom = 0.5 * np.matmul(Yk[:, :, ro:, :r], (Fh @ op.gm.T)[..., None])[..., 0]
-        out = np.empty((p, H + 1, gop.shape[1]), dtype=complex)
-        out[:, 1:] = (top + Yk[:, :, :ro, r]) @ gom + (bottom + Yk[:, :, ro:, r]) @ gop
-        out[:, 0] = c[:, 0] @ static[0].T + static[1]
-        return out
 
     def _harmonic_banded(self, h: int, w: float, B: np.ndarray, derivative: bool):
         """``harmonic`` for h ≥ 1 on the banded path: see the module docstring."""
@@ -841,11 +510,16 @@ class LinearStructure:
     def transfer(self, h: int, w: float):
         """The recorded (Pᵀ D_h⁻¹ B, Pᵀ D_h⁻¹ F_h) at (h, Ω), or None."""
         hit = self._transfers.get((h, 0.0 if h == 0 else w))
-        if hit is None and self._real_px:
-            hit = self._real_transfer(h, w)
-        if hit is None and self._plane_px:
-            hit = self._plane_transfer(h, w)
+        for path in self._fast_paths:  # what the fast operator paths recorded instead
+            if hit is None:
+                hit = path.transfer(h, w)
         return hit
+
+    def attach(self, path) -> None:
+        """Take in a fast operator path (:mod:`rotordesign.hb.fast_operators`) that records
+        transfers of its own: :meth:`transfer` then answers from them too, and
+        :meth:`record_outputs` resets them (``path.forget()``)."""
+        self._fast_paths.append(path)
 
     def recover(self, h: int, w: float, B: np.ndarray, Fnl_h: np.ndarray, P: np.ndarray):
         """Pᵀ q_h with q_h = D_h⁻¹ (F_h + B F_nl,h): recorded transfers if any, else a solve."""

@@ -19,6 +19,7 @@ import casadi as ca
 import numpy as np
 
 from rotordesign.hb.aft import SampledAFT
+from rotordesign.hb.fast_operators import PlaneOperators, RealOperators, fast_operators
 from rotordesign.hb.fourier import FourierBasis, aft_expression, basis_matrix
 from rotordesign.hb.receptance import LinearStructure
 from rotordesign.hb.sampled import Buffered, mapped
@@ -51,13 +52,10 @@ class HarmonicBalance:
         self._recorded_from = self._recorded = None  # see record_outputs
         self._blocks: np.ndarray | None = None  # see _harmonic_blocks
         self._slices = system.local_slices()  # (a CasADi size query per element: kept)
-        # fast paths of LinearStructure (a SpeedDependentStructure has neither)
-        self._real_path = getattr(self._lin, "has_real_operators", lambda *a: False)(
-            n_harmonics, self.k
-        )
-        self._plane_path = getattr(self._lin, "has_plane_operators", lambda *a: False)(
-            n_harmonics, self.k
-        )
+        # the fast operator paths (hb/fast_operators; a SpeedDependentStructure has neither)
+        self._fast = fast_operators(self._lin, n_harmonics, self.k)
+        self._real_path = isinstance(self._fast, RealOperators)
+        self._plane_path = isinstance(self._fast, PlaneOperators)
         # amplitudes from the orbit's mean (its 0th harmonic) unless the rotor rests on the axis
         self.about_mean = not rests_on_axis(system)
 
@@ -142,8 +140,8 @@ class HarmonicBalance:
         hit = self._last_receptance
         if hit is not None and hit[0] == speed and (hit[1] or not derivative):
             return hit[2]
-        if self._plane_path:  # plane split: built directly, the stacked form too (receptance.py)
-            *out, stacked = self._lin.plane_operators(self.n_harmonics, speed, self.B, derivative)
+        if self._plane_path:  # plane split: built directly, the stacked form too (fast_operators)
+            *out, stacked = self._fast.operators(self.n_harmonics, speed, self.B, derivative)
             out = tuple(out)
         else:
             out = self._receptance(speed, derivative)
@@ -153,8 +151,8 @@ class HarmonicBalance:
 
     def _receptance(self, speed: float, derivative: bool):
         nc, k, H = self.basis.n_coef, self.k, self.n_harmonics
-        if self._real_path:  # small dense model: the real operators in one LU (receptance.py)
-            return self._lin.real_operators(H, speed, self.B, derivative)
+        if self._real_path:  # small dense model: the real operators in one LU (fast_operators)
+            return self._fast.operators(H, speed, self.B, derivative)
         Hop, dHop = np.zeros((nc * k, nc * k)), np.zeros((nc * k, nc * k))
         U, dU = np.zeros(nc * k), np.zeros(nc * k)
         H0, U0, dH0, dU0 = self._lin.harmonic(0, speed, self.B, derivative)
@@ -311,8 +309,9 @@ class HarmonicBalance:
         transfers were recorded (see :meth:`record_outputs`), a solve per point elsewhere."""
         lin, nc, k = self._lin, self.basis.n_coef, self.k
         if placement is self._recorded_from and k and len(speeds):
-            # the fast paths' records (receptance.py), all points at once, if every one is there
-            batched = getattr(lin, "recorded_responses", lambda *a: None)
+            # the fast paths' records (fast_operators), all points at once, if every one is there
+            fast = self._fast
+            batched = fast.recorded_responses if fast is not None else (lambda *a: None)
             F = np.array([self.nonlinear_forces(x, w) for x, w in zip(X, speeds, strict=True)])
             out = batched(speeds, F, self.n_harmonics, k)
             if out is not None:
