@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
+import scipy.sparse as sp
 from scipy.integrate import solve_ivp
 
 from rotordesign.analyses import frequency_response as fr
@@ -94,14 +97,39 @@ def flexible_rotor() -> RotorModel:
     )
 
 
-def test_response_equals_a_direct_dense_solve():
+def _with_bearing_b(model: RotorModel, **coefficients) -> RotorModel:
+    a, b = model.supports
+    return replace(model, supports=(a, replace(b, **coefficients)))
+
+
+# every path of fr.LinearSolves: dense (36 DOFs), banded with the bending planes split
+# (isotropic, 324 DOFs), banded unsplit (a cross-coupled bearing couples the planes), sparse LU
+# per speed (a bearing tabulated over speed)
+SOLVER_PATHS = {
+    "dense": lambda m: m,
+    "banded, planes split": lambda m: replace(m, mesh=MeshControl(0.01)),
+    "banded, planes coupled": lambda m: _with_bearing_b(
+        replace(m, mesh=MeshControl(0.01)), k_vv=8e6, k_ww=5e6, k_vw=1e6, c_wv=40.0
+    ),
+    "sparse, tabulated": lambda m: _with_bearing_b(
+        m, k_vv=(6e6, 9e6), k_ww=(5e6, 8e6), c_vv=(30.0, 60.0), speeds=(0.0, 1000.0)
+    ),
+}
+
+
+@pytest.mark.parametrize("path", SOLVER_PATHS)
+def test_response_equals_a_direct_dense_solve(path):
     """Reference: numpy's dense solve of the same equations, assembled by hand from M, C, G, K
-    and the unbalance written out from its definition F_v = me Ω² cos(Ωt + φ), F_w = sin."""
-    model = flexible_rotor()
+    (K(Ω), C(Ω) of a tabulated bearing from the system at that speed) and the unbalance written
+    out from its definition F_v = me Ω² cos(Ωt + φ), F_w = sin."""
+    from rotordesign.model.assembly import rotor_system
+
+    model = SOLVER_PATHS[path](flexible_rotor())
     rotor = assemble(model)
+    system = rotor_system(model, rotor, nonlinear=False)
     speeds = np.array([100.0, 420.0, 777.0])
     resp = fr.unbalance_response(rotor, speeds)
-    M, C, G, K = (A.toarray() for A in (rotor.M, rotor.C, rotor.G, rotor.K))
+    M, G = (A.toarray() for A in (rotor.M, rotor.G))
     for speed, Q in zip(speeds, resp.Q, strict=True):
         F = np.zeros(rotor.n_dof, dtype=complex)
         for u in model.unbalances:
@@ -109,8 +137,20 @@ def test_response_equals_a_direct_dense_solve():
                 u.position
             )  # me Ω² (cos, sin)(Ωt + φ) = Re(me Ω² e^{iφ}(1, −i) e^{iΩt})
             F += u.me * speed**2 * np.exp(1j * u.phase) * (b[:, 0] - 1j * b[:, 1])
+        K = np.asarray(sp.csr_matrix(system.stiffness(speed)).toarray())
+        C = np.asarray(sp.csr_matrix(system.damping(speed)).toarray()) - speed * G  # C(Ω)
         Z = K - speed**2 * M + 1j * speed * (C + speed * G)
-        np.testing.assert_allclose(Q, np.linalg.solve(Z, F), rtol=1e-10, atol=1e-14)
+        if path == "dense":
+            np.testing.assert_allclose(Q, np.linalg.solve(Z, F), rtol=1e-10, atol=1e-14)
+            continue
+        # the fine meshes are ill-conditioned (κ(Z) ≈ 3e8): two backward-stable solvers then
+        # agree only to ~κ ε. Checked: the normwise backward error (round-off: ≤ 1e-16 seen) and
+        # the agreement with the dense solve within κ ε
+        backward = np.abs(Z @ Q - F).max() / (np.abs(Z).max() * np.abs(Q).max())
+        assert backward < 1e-14
+        dense = np.linalg.solve(Z, F)
+        kappa = np.linalg.cond(Z)
+        assert np.abs(Q - dense).max() <= kappa * np.finfo(float).eps * np.abs(dense).max()
 
 
 def test_response_is_the_steady_state_of_the_time_domain_equations():

@@ -1,4 +1,4 @@
-"""Linear unbalance response in the frequency domain: one complex sparse solve per speed.
+"""Linear unbalance response in the frequency domain: one complex LU per speed.
 
 The load is ``Ω² (f_cos cos Ωt + f_sin sin Ωt) = Re(F e^{iΩt})`` with ``F = Ω² (f_cos − i f_sin)``
 (check: Re((a − ib)(cos Ωt + i sin Ωt)) = a cos Ωt + b sin Ωt). With q = Re(Q e^{iΩt}):
@@ -24,8 +24,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 from scipy.optimize import minimize_scalar
 
 from rotordesign.model.assembly import Rotor, assemble, rotor_system, unbalance_excitation
@@ -42,34 +40,49 @@ def orbit_axes(V, W) -> tuple[np.ndarray, np.ndarray]:
     return np.sqrt(0.5 * (mean + ecc)), np.sqrt(np.clip(0.5 * (mean - ecc), 0.0, None))
 
 
-def dynamic_stiffness(rotor: Rotor, speed: float, system: SecondOrderSystem | None = None):
-    """K(Ω) − Ω² M + iΩ (C(Ω) + Ω G), of ``system`` if given, else of the rotor's matrices."""
-    if system is None:
-        return (rotor.K - speed**2 * rotor.M + 1j * speed * (rotor.C + speed * rotor.G)).tocsc()
-    K, D = system.stiffness(speed), system.damping(speed)
-    return sp.csc_matrix(K - speed**2 * system.M + 1j * speed * D)
-
-
 def complex_load(excitation: Excitation, speed: float) -> np.ndarray:
     fc, fs = excitation.amplitude(speed)
     return fc - 1j * fs
 
 
+class LinearSolves:
+    """Q = D(Ω)⁻¹ F(Ω) at one speed after another, D(Ω) = K(Ω) − Ω² M + iΩ (C(Ω) + Ω G) of
+    ``system`` (default: the rotor's linear matrices). Through the linear structure harmonic
+    balance factors (its D_1): LAPACK's banded LU of an FE shaft, the two bending planes apart
+    for an isotropic rotor, dense for small models, sparse LU for tabulated bearings. Measured on
+    the paper rotor (176 DOFs): ~25 µs a speed, where assembling D(Ω) with scipy.sparse and
+    factorising it with SuperLU cost ~0.5 ms."""
+
+    def __init__(self, rotor: Rotor, excitation: Excitation, system: SecondOrderSystem | None):
+        from rotordesign.hb.speed_receptance import linear_structure
+
+        if system is None:
+            system = SecondOrderSystem(rotor.M, rotor.C, rotor.G, rotor.K, excitation,
+                                       dof_labels=rotor.dof_labels)  # fmt: skip
+        self.n, self.excitation = rotor.n_dof, excitation
+        self._lin = linear_structure(system)
+
+    def __call__(self, speed: float) -> np.ndarray:
+        """Complex response Q (n_dof,) at spin speed ``speed`` [rad/s]; q(t) = Re(Q e^{iΩt})."""
+        F = complex_load(self.excitation, speed).astype(complex).reshape(-1, 1)
+        try:
+            Q = np.asarray(self._lin.solver_h(1, speed)(F)).reshape(-1)
+        except (RuntimeError, np.linalg.LinAlgError):  # an exactly singular D(Ω)
+            Q = np.full(self.n, np.nan)
+        if not np.all(np.isfinite(Q)):
+            raise RuntimeError(
+                f"linear unbalance response at {speed * RPM:.1f} rpm is not finite: the undamped "
+                "rotor is exactly at a natural frequency there (add damping or move the speed)"
+            )
+        return Q
+
+
 def solve_at(
     rotor: Rotor, excitation: Excitation, speed: float, system: SecondOrderSystem | None = None
 ) -> np.ndarray:
-    """Complex response Q (n_dof,) at spin speed ``speed`` [rad/s]; q(t) = Re(Q e^{iΩt})."""
-    try:
-        D = dynamic_stiffness(rotor, speed, system)
-        Q = spla.splu(D).solve(complex_load(excitation, speed))
-    except RuntimeError:  # SuperLU: "factor is exactly singular"
-        Q = np.full(rotor.n_dof, np.nan)
-    if not np.all(np.isfinite(Q)):
-        raise RuntimeError(
-            f"linear unbalance response at {speed * RPM:.1f} rpm is not finite: the undamped "
-            "rotor is exactly at a natural frequency there (add damping or move the speed)"
-        )
-    return Q
+    """Complex response Q (n_dof,) at one spin speed ``speed`` [rad/s] (:class:`LinearSolves`
+    for many)."""
+    return LinearSolves(rotor, excitation, system)(speed)
 
 
 @dataclass(frozen=True)
@@ -125,7 +138,8 @@ def unbalance_response(
     if system is None and (rotor.model.seals or any(s.tabulated for s in rotor.model.supports)):
         system = rotor_system(rotor.model, rotor, nonlinear=False)  # K(Ω), C(Ω)
     speeds = np.asarray(speeds, dtype=float)
-    Q = np.array([solve_at(rotor, excitation, float(s), system) for s in speeds])
+    solve = LinearSolves(rotor, excitation, system)
+    Q = np.array([solve(float(s)) for s in speeds])
     return FrequencyResponse(rotor, speeds, Q.reshape(len(speeds), rotor.n_dof), system)
 
 
@@ -143,9 +157,10 @@ def peaks(response: FrequencyResponse, where: float | str, excitation: Excitatio
     b = rotor.placement(response.position(where))
     amp = response.amplitude(where)
     speeds = response.speeds
+    solve = LinearSolves(rotor, excitation, response.system)
 
     def neg_amp(speed: float) -> float:
-        vw = solve_at(rotor, excitation, speed, response.system) @ b
+        vw = solve(speed) @ b
         return -float(orbit_axes(vw[0], vw[1])[0])
 
     out = []
