@@ -39,9 +39,9 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spl
 
+from rotordesign.casadi_calls import Buffered, law_jacobians
 from rotordesign.hb.fourier import basis_matrix
 from rotordesign.hb.residual import HarmonicBalance
-from rotordesign.hb.sampled import Buffered, law_jacobians
 
 DENSE_LIMIT = 60
 
@@ -292,7 +292,7 @@ def _linearisation(hb: HarmonicBalance, x: np.ndarray, speed: float, tau: np.nda
 
 # A monodromy is evaluated at a few dozen points per branch with the same samples each time:
 # the basis at the sample times and the laws' buffered Jacobian Functions are built once (a
-# plain CasADi call costs ~50–150 µs, the buffered one ~5 µs; see hb/sampled.py).
+# plain CasADi call costs ~50–150 µs, the buffered one ~5 µs; see casadi_calls.py).
 _BASES: dict[tuple[int, bytes], np.ndarray] = {}
 _JACOBIANS: dict[tuple[int, int], tuple] = {}
 

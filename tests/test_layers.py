@@ -15,7 +15,9 @@ ROOT = Path(rotordesign.__file__).parent
 
 # top-level module or subpackage -> layer (a package may import its own layer and the ones below)
 LAYER = {
-    **dict.fromkeys(("errors", "strict_yaml", "typed_mapping", "units", "linalg", "progress"), 0),
+    **dict.fromkeys(
+        ("errors", "strict_yaml", "typed_mapping", "units", "linalg", "progress", "casadi_calls"), 0
+    ),
     "system": 1,
     "forces": 2,  # laws on a SecondOrderSystem's DOFs
     "model": 3,  # assembles the system and its forces from the rotor's description

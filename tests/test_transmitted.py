@@ -146,6 +146,21 @@ def test_casing_force_is_the_same_expression_in_casadi():
         assert np.all(np.isfinite(np.asarray(dF))) and np.abs(np.asarray(dF)).max() > 0
 
 
+def test_element_forces_by_the_buffered_map_equal_the_law_called_per_sample():
+    """Reference: the force law called on one sample at a time (plain CasADi calls). The
+    buffered map reuses one input buffer per (law, sample count): a second orbit with other
+    parameters through the same buffers must not see the first one's."""
+    rng = np.random.default_rng(5)
+    law = sfd_law()  # one law object: both orbits go through the same buffers
+    f = law.function
+    for params in ([MU, R, L, C], [2 * MU, R, L, 1.5 * C]):
+        s = Support("a", np.eye(2), (), (NonlinearElement("a.sfd", law, params, np.eye(2)),))
+        u, v = 2e-5 * rng.standard_normal((2, 9)), 1e-2 * rng.standard_normal((2, 9))
+        got = s.element_forces(u, v)["a.sfd"]
+        want = np.column_stack([-np.asarray(f(u[:, j], v[:, j], params)).ravel() for j in range(9)])
+        np.testing.assert_allclose(got, want, rtol=1e-14, atol=0)
+
+
 @pytest.mark.parametrize("zeta", [0.02, 0.2])
 def test_transmissibility_of_a_single_dof_isolator(zeta):
     """Mass m on a spring k and damper c, force F₀ cos ωt: |F_T|/F₀ = √(1 + (2ζr)²) /

@@ -33,6 +33,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from rotordesign.casadi_calls import buffered_map
 from rotordesign.system import NonlinearElement
 
 _SYMBOLIC = (ca.SX, ca.MX)
@@ -104,7 +105,8 @@ class Support:
             if symbolic:
                 out[e.name] = -e.law.function.map(n)(u, v, p)
             else:
-                out[e.name] = -np.asarray(_mapped(e.law.function, n)(u, v, p))
+                p = np.asarray(p, dtype=float).reshape(-1, 1)  # one column, the same per sample
+                out[e.name] = -buffered_map(e.law.function, n)(u, v, p)[0]
         return out
 
     def measures(self, u) -> dict[str, float]:
@@ -113,25 +115,6 @@ class Support:
         u = np.asarray(u, dtype=float).reshape(2, -1)
         return {e.name: float(np.max(np.asarray(e.law.measure.map(u.shape[1])(u, e.params))))
                 for e in self.elements if e.law.measure is not None}  # fmt: skip
-
-
-_MAPS: dict[tuple[int, int], tuple] = {}  # (id(law function), n) -> (function, its map)
-
-
-def _mapped(f: ca.Function, n: int) -> ca.Function:
-    """``f.map(n)`` as one SX Function where the law allows (~100× faster to call on numbers
-    than the plain map), built once per (law, n): an HB branch evaluates hundreds of periods."""
-    hit = _MAPS.get((id(f), n))
-    if hit is None or hit[0] is not f:
-        if len(_MAPS) > 64:
-            _MAPS.clear()
-        mapped = f.map(n)
-        try:
-            mapped = mapped.expand()
-        except RuntimeError:  # a law without an SX form keeps its map
-            pass
-        hit = _MAPS[id(f), n] = (f, mapped)
-    return hit[1]
 
 
 def _as_samples(u, v, params, speed=0.0):

@@ -23,8 +23,8 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from rotordesign.casadi_calls import sx_expanded
 from rotordesign.hb.fourier import FourierBasis
-from rotordesign.hb.sampled import sx_expanded
 from rotordesign.system import SecondOrderSystem
 
 _CACHE: dict[tuple, tuple] = {}  # (law ids, N, kind) → (laws, Function): laws kept alive

@@ -18,11 +18,11 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from rotordesign.casadi_calls import Buffered, mapped
 from rotordesign.hb.aft import SampledAFT
 from rotordesign.hb.fast_operators import PlaneOperators, RealOperators, fast_operators
 from rotordesign.hb.fourier import FourierBasis, aft_expression, basis_matrix
 from rotordesign.hb.receptance import LinearStructure
-from rotordesign.hb.sampled import Buffered, mapped
 from rotordesign.hb.speed_receptance import SpeedDependentStructure, linear_structure
 from rotordesign.statics import has_static_load, rests_on_axis, static_equilibrium
 from rotordesign.system import SecondOrderSystem

@@ -31,8 +31,8 @@ from functools import cached_property
 
 import numpy as np
 
+from rotordesign.casadi_calls import law_jacobians, mapped
 from rotordesign.hb.receptance import LinearStructure, place
-from rotordesign.hb.sampled import law_jacobians, mapped
 from rotordesign.system import SecondOrderSystem
 
 

@@ -37,6 +37,13 @@ def mapped(f: ca.Function, n: int) -> ca.Function:
     return _cached("map", f, n, lambda: sx_expanded(f.map(n)))
 
 
+def buffered_map(f: ca.Function, n: int) -> Buffered:
+    """:func:`mapped` called through its buffer API, built once per (f, n): a force law sampled
+    over a period at point after point of a branch (the casing forces of each support: ~260 →
+    ~20 µs a call for the SFD film at 128 samples). Not re-entrant (one buffer per (f, n))."""
+    return _cached("buffered map", f, n, lambda: Buffered(mapped(f, n)))
+
+
 def law_jacobians(f: ca.Function, n: int) -> ca.Function:
     """For a force law ``f(u[k], v[k], p) -> force[k]``: ``(u, v, p) -> (∂f/∂u, ∂f/∂v)`` mapped
     over n samples (u, v: k × n; p: one column, repeated), built once per (f, n)."""
