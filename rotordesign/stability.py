@@ -38,6 +38,7 @@ import casadi as ca
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spl
+from scipy.linalg.blas import dtrsm
 
 from rotordesign.hb.fourier import basis_matrix
 from rotordesign.hb.residual import HarmonicBalance
@@ -228,31 +229,161 @@ def _monodromy_etd(system, B, dfdu, dfdv, speed, h, levels: int = 0, chain: bool
     R = np.zeros((2 * k, m))  # Rᵀ z = (u, v) of the nonlinear coordinates
     R[:k, :n], R[k:, n:] = B.T, B.T
     Ex = sl.expm(X)
-    if not levels:
-        return _etd_steps(Ex, h, h, Q, R, m, k, chain)
-    out = []
-    for j in range(levels):
-        out.append(_etd_steps(Ex, h * 2**j, h, Q[:: 2**j], R, m, k))
-        Ex = Ex @ Ex
+    if not chain:
+        return _etd_steps(Ex, h, h, Q, R, m, k)
+    exs = [Ex]  # the augmented exponentials of the steps h, 2h, 4h, …
+    for _ in range(max(levels, 1) - 1):
+        exs.append(exs[-1] @ exs[-1])
+    if m < LIFT_RATIO * 2 * k:  # few states per nonlinear coordinate: the maps' product
+        out = [
+            _chain(_etd_steps(ex, 2.0**j * h, h, Q[:: 2**j], R, m, k)) for j, ex in enumerate(exs)
+        ]
+    else:
+        out = _etd_products(exs, h, Q, R, m, k)
+    return out if levels else out[0]
+
+
+def _etd_steps(Ex, step, h, Q, R, m, k):
+    """The step maps (N, m, m), N = len(Q) − 1, from the augmented exponential Ex of the step
+    ``step``: its blocks are e^{τA₀}, τφ₁P and τ²φ₂P/h (τ = step; X was built with I/h in its
+    corner). Step j: z₊ = (I + W₂ gain_j Rᵀ)(E + W₁ Q_j Rᵀ) z (q₊ = gain_j Rᵀ(E + W₁ Q_j Rᵀ) z,
+    gain_j = Q_{j+1} (I − RᵀW₂ Q_{j+1})⁻¹), i.e. E + [W₁, W₂] [Q_j Rᵀ; gain_j Rᵀ(E + W₁ Q_j Rᵀ)],
+    formed with 2k-row products only."""
+    E, F1, W2 = Ex[:m, :m], Ex[:m, m : m + k], Ex[:m, m + k :] * (h / step)
+    W1 = F1 - W2
+    lhs = np.eye(2 * k) - (R @ W2) @ Q[1:]
+    gain = np.linalg.solve(lhs.transpose(0, 2, 1), Q[1:].transpose(0, 2, 1)).transpose(0, 2, 1)
+    n_steps = Q.shape[0] - 1
+    Z = np.empty((n_steps, 2 * k, 4 * k))  # Y_j = Z_j [Rᵀ; RᵀE] (2k × m) with the above
+    Z[:, :k, : 2 * k] = Q[:-1]
+    Z[:, :k, 2 * k :] = 0.0
+    Z[:, k:, : 2 * k] = gain @ ((R @ W1) @ Q[:-1])
+    Z[:, k:, 2 * k :] = gain
+    Y = Z.reshape(n_steps * 2 * k, 4 * k) @ np.vstack([R, R @ E])
+    steps = np.matmul(np.hstack([W1, W2]), Y.reshape(n_steps, 2 * k, m))
+    steps += E
+    return steps
+
+
+LIFT_RATIO = 6  # the step maps are not multiplied (_etd_products) for m ≥ LIFT_RATIO · 2k states
+LIFT_STEPS = 16  # … but in chunks of up to this many steps (its triangular system grows as N²)
+
+
+def _etd_products(exs, h, Q, R, m, k):
+    """Φ of every level j (step 2ʲh on the nodes Q[::2ʲ], augmented exponential exs[j]) without
+    multiplying the N step maps together (N − 1 products of m × m each).
+
+    With s_i = Rᵀ z_i the 2k nonlinear coordinates at node i and q_i = Q_i s_i, the steps read
+    z_{i+1} = E z_i + W₁ q_i + W₂ q_{i+1}, so z_i = E^i z₀ + Σ_{l<i} E^{i−1−l} (W₁ q_l + W₂ q_{l+1})
+    and s_i = Rᵀ z_i is a block lower triangular system for s_1..s_N (its diagonal blocks
+    I − RᵀW₂ Q_i are the implicit steps' 2k × 2k systems; forward substitution would be the
+    step-by-step recursion), then Φ = E^N + Σ_l (E^{N−1−l} W₁ + E^{N−l} W₂) Q_l s_l. Its blocks
+    need Rᵀ E^p (2k rows) and E^p W (2k columns) only, by doubling with E^(2^i), and E^N; all
+    levels share the finest step's E = e^{hA₀} (E of the step 2ʲh is E^(2ʲ)), so Rᵀ E^p is
+    computed once. More than LIFT_STEPS steps are taken in chunks of that many (the chunks'
+    maps multiplied): the system's size and cost grow as N² and N² m."""
+    n_fine, r = Q.shape[0] - 1, 2 * k
+    pows = [ex[:m, :m] for ex in exs]  # E^(2^i): the exponentials' leading blocks, then squares
+    chunks = [min(LIFT_STEPS, n_fine >> j) for j in range(len(exs))]  # steps per chunk
+    span = max(c << j for j, c in enumerate(chunks))  # the longest chunk, in fine steps
+    while 2 ** len(pows) <= span:
+        pows.append(pows[-1] @ pows[-1])
+    P = _doubled(R, pows, span + 1).reshape(span + 1, r, m)  # Rᵀ E^p, p = 0..span
+    Ws = []
+    for j, ex in enumerate(exs):
+        W = ex[:m, m:].copy()  # [W₁, W₂]: τφ₁P − W₂ and W₂ = τ²φ₂P/h · h/τ
+        W[:, k:] *= 1 / 2**j
+        W[:, :k] -= W[:, k:]
+        Ws.append(W)
+    # the implicit steps' systems I − RᵀW₂ Q_i (node i ≥ 1) of every level, inverted at once
+    nodes = [Q[2**j :: 2**j] for j in range(len(exs))]
+    lhs = [np.eye(r) - (R @ W[:, k:]) @ q for W, q in zip(Ws, nodes, strict=True)]
+    D_inv = np.linalg.inv(np.concatenate(lhs)) if k else np.zeros((n_fine, 0, 0))
+    out, start = [], 0
+    for j, (W, c) in enumerate(zip(Ws, chunks, strict=True)):
+        Qj, d = Q[:: 2**j], 2**j
+        N = Qj.shape[0] - 1
+        Pj = P[: c * d + 1 : d]  # Rᵀ E_j^p, p = 0..c
+        C = _doubled(W.T, [E.T for E in pows[j:]], c).reshape(c, r, m)  # (E_j^p W)ᵀ, p < c
+        maps = []
+        for a in range(0, N, c):
+            b = min(a + c, N)
+            E_c = _power(pows, (b - a) * d)
+            if not k:
+                maps.append(E_c)
+                continue
+            maps.append(_lifted(Qj[a : b + 1], Pj, C, E_c, D_inv[start + a : start + b], W, R))
+        start += N
+        out.append(_chain(np.array(maps)))
     return out
 
 
-def _etd_steps(Ex, step, h, Q, R, m, k, chain: bool = True):
-    """Φ over len(Q) − 1 steps from the augmented exponential Ex of the step ``step``: its blocks
-    are e^{τA₀}, τφ₁P and τ²φ₂P/h (τ = step; X was built with I/h in its corner)."""
-    E, F1, W2 = Ex[:m, :m], Ex[:m, m : m + k], Ex[:m, m + k :] * (h / step)
-    W1 = F1 - W2
-    # q₊ = Q₊ (I − Rᵀ W₂ Q₊)⁻¹ Rᵀ (E z + W₁ q): the per-step gains, all at once
-    lhs = np.eye(2 * k) - (R @ W2) @ Q[1:]
-    gain = np.linalg.solve(lhs.transpose(0, 2, 1), Q[1:].transpose(0, 2, 1)).transpose(0, 2, 1)
-    # step map (I + W₂ gain_j Rᵀ)(E + W₁ Q_j Rᵀ) of every step at once, then their product: the
-    # low-rank terms are cheap, and batched products avoid a Python loop over the steps
-    # (numpy's stacked matmul is slow at inner size 2k: fold the stack into one BLAS call)
-    n_steps = Q.shape[0] - 1
-    A = E + ((W1 @ Q[:-1]).reshape(n_steps * m, 2 * k) @ R).reshape(n_steps, m, m)
-    RA = np.tensordot(R, A, axes=(1, 1))  # (2k, steps, m)
-    steps = A + np.matmul(W2 @ gain, RA.transpose(1, 0, 2))  # (einsum's path search: ~50 µs)
-    return _chain(steps) if chain else steps
+def _lifted(Q, P, C, E_N, D_inv, W, R):
+    """Φ over the N = len(Q) − 1 steps of Q (see :func:`_etd_products`): P[p] = Rᵀ E^p and
+    C[p] = (E^p W)ᵀ for p ≤ N, E_N = E^N, D_inv[i] = (I − RᵀW₂ Q_{i+1})⁻¹."""
+    N, k = Q.shape[0] - 1, Q.shape[1]
+    r, m = 2 * k, R.shape[1]
+    T = (P[: N + 1].reshape((N + 1) * r, m) @ W).reshape(N + 1, r, r)  # Rᵀ E^p [W₁, W₂]
+    S = T[:-1, :, k:].copy()  # coefficient of q_l in s_i, p = i − l: RᵀE^{p−1}W₁ + RᵀE^pW₂
+    S[1:] += T[:-2, :, :k]
+    SQ = S.reshape(N * r, k) @ Q[1:].transpose(1, 0, 2).reshape(k, N * r)  # S_p Q_l
+    flat, below = _lower_blocks(N, r)
+    q0 = Q[0] @ R  # q₀ = Q₀ Rᵀ z₀
+    # block rows i = 1..N of [L | rhs], L strictly lower (l < i), scaled by D_i⁻¹
+    Lr = np.empty((N * r, N * r + m))
+    np.multiply(np.take(SQ, flat), below, out=Lr[:, : N * r])
+    Lr[:, N * r :] = P[1 : N + 1].reshape(N * r, m) + T[:-1, :, :k].reshape(N * r, k) @ q0
+    Lr = np.matmul(D_inv, Lr.reshape(N, r, -1)).reshape(N * r, -1)
+    # (I − D⁻¹L) s = D⁻¹ rhs, unit lower triangular, solved transposed: sᵀ (I − ·)ᵀ = ·ᵀ
+    L = np.negative(Lr[:, : N * r])
+    s = dtrsm(1.0, L.T, Lr[:, N * r :].T, side=1, lower=0, diag=1).T.reshape(N, r, m)
+    q = np.concatenate([q0[None], np.matmul(Q[1:], s)])  # (N + 1, k, m)
+    D = np.zeros((N + 1, k, m))  # (E^{N−1−l} W₁ + E^{N−l} W₂)ᵀ
+    D[:-1] = C[N - 1 :: -1, :k]
+    D[1:] += C[N - 1 :: -1, k:]
+    return E_N + D.reshape((N + 1) * k, m).T @ q.reshape((N + 1) * k, m)
+
+
+def _power(pows, p: int):
+    """E^p from pows[i] = E^(2^i)."""
+    bits = [i for i in range(p.bit_length()) if p >> i & 1]
+    out = pows[bits[0]]
+    for i in bits[1:]:
+        out = pows[i] @ out
+    return out
+
+
+def _doubled(S, pows, count):
+    """[S; S E; S E²; …] (count blocks of S's rows) by doubling: pows[i] = E^(2^i)."""
+    rows = S.shape[0]
+    out = np.empty((count * rows, S.shape[1]))
+    out[:rows], have = S, rows
+    for E2 in pows:
+        if have >= count * rows:
+            break
+        c = min(have, count * rows - have)
+        np.matmul(out[:c], E2, out=out[have : have + c])
+        have += c
+    return out
+
+
+_LOWER: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
+
+
+def _lower_blocks(N: int, r: int):
+    """Block (i, l) (1 ≤ l ≤ i ≤ N, r × r) of the system for s_1..s_N is S_{i−l} Q_l, read off
+    SQ[(p, a), (l, c)] = S_p Q_l: the flat indices into SQ and 1 on and below the block
+    diagonal, 0 above it."""
+    hit = _LOWER.get((N, r))
+    if hit is None:
+        i, a = np.divmod(np.arange(N * r), r)
+        lag = np.maximum(i[:, None] - i[None, :], 0)  # (row, col) → p = i − l
+        flat = (lag * r + a[:, None]) * (N * r) + np.arange(N * r)[None, :]
+        below = (i[:, None] > i[None, :]).astype(float)
+        if len(_LOWER) > 16:
+            _LOWER.clear()
+        hit = _LOWER[N, r] = (flat, below)
+    return hit
 
 
 def _dense(A) -> np.ndarray:
