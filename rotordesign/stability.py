@@ -13,7 +13,9 @@ monodromy matrix Φ (2n × 2n) is the product of one-step maps over a period. Th
   nonlinear coordinates only. A₀ is integrated exactly (one matrix exponential per period, not per
   step), the remainder by exponential time differencing with its forcing interpolated linearly
   over each step (the φ₁, φ₂ weights come from the same exponential). Stiff, damped modes decay
-  exactly as they should, and a step costs one 2n × 2n product.
+  exactly as they should, and a step costs one 2n × 2n product — or, with few nonlinear
+  coordinates (2n ≥ 16k, a reduced rotor model), no product of step maps at all: Φ from a block
+  triangular system in the 2k coordinates at the nodes (:func:`_etd_products`).
 * "exponential": the exponential midpoint rule Π expm(h A(t_j+½)), one exponential per step
   (an independent check of "etd", ~5× slower).
 * "trapezoid": the average-acceleration rule with one sparse LU and a rank-k Woodbury update per
@@ -234,7 +236,7 @@ def _monodromy_etd(system, B, dfdu, dfdv, speed, h, levels: int = 0, chain: bool
     exs = [Ex]  # the augmented exponentials of the steps h, 2h, 4h, …
     for _ in range(max(levels, 1) - 1):
         exs.append(exs[-1] @ exs[-1])
-    if m < LIFT_RATIO * 2 * k:  # few states per nonlinear coordinate: the maps' product
+    if m < LIFT_RATIO * 2 * k:  # few states per nonlinear coordinate: the maps' product is faster
         out = [
             _chain(_etd_steps(ex, 2.0**j * h, h, Q[:: 2**j], R, m, k)) for j, ex in enumerate(exs)
         ]
@@ -265,8 +267,11 @@ def _etd_steps(Ex, step, h, Q, R, m, k):
     return steps
 
 
-LIFT_RATIO = 6  # the step maps are not multiplied (_etd_products) for m ≥ LIFT_RATIO · 2k states
-LIFT_STEPS = 16  # … but in chunks of up to this many steps (its triangular system grows as N²)
+# the step maps are not multiplied (_etd_products) for m ≥ LIFT_RATIO · 2k states (measured
+# break-even at m ≈ 8 · 2k: 48 states, 6 coordinates), in chunks of up to LIFT_STEPS steps
+# (the triangular system's size grows as N)
+LIFT_RATIO = 8
+LIFT_STEPS = 16
 
 
 def _etd_products(exs, h, Q, R, m, k):
@@ -314,13 +319,13 @@ def _etd_products(exs, h, Q, R, m, k):
                 continue
             maps.append(_lifted(Qj[a : b + 1], Pj, C, E_c, D_inv[start + a : start + b], W, R))
         start += N
-        out.append(_chain(np.array(maps)))
+        out.append(maps[0] if len(maps) == 1 else _chain(np.array(maps)))
     return out
 
 
 def _lifted(Q, P, C, E_N, D_inv, W, R):
     """Φ over the N = len(Q) − 1 steps of Q (see :func:`_etd_products`): P[p] = Rᵀ E^p and
-    C[p] = (E^p W)ᵀ for p ≤ N, E_N = E^N, D_inv[i] = (I − RᵀW₂ Q_{i+1})⁻¹."""
+    C[p] = (E^p W)ᵀ for p < N, E_N = E^N, D_inv[i] = (I − RᵀW₂ Q_{i+1})⁻¹."""
     N, k = Q.shape[0] - 1, Q.shape[1]
     r, m = 2 * k, R.shape[1]
     T = (P[: N + 1].reshape((N + 1) * r, m) @ W).reshape(N + 1, r, r)  # Rᵀ E^p [W₁, W₂]
@@ -372,8 +377,8 @@ _LOWER: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
 
 def _lower_blocks(N: int, r: int):
     """Block (i, l) (1 ≤ l ≤ i ≤ N, r × r) of the system for s_1..s_N is S_{i−l} Q_l, read off
-    SQ[(p, a), (l, c)] = S_p Q_l: the flat indices into SQ and 1 on and below the block
-    diagonal, 0 above it."""
+    SQ[(p, a), (l, c)] = S_p Q_l: the flat indices into SQ, and 1 strictly below the block
+    diagonal (l < i), 0 on and above it (the diagonal blocks are scaled to I)."""
     hit = _LOWER.get((N, r))
     if hit is None:
         i, a = np.divmod(np.arange(N * r), r)
@@ -656,7 +661,11 @@ def reduced_system(system, speed_max: float, n_harmonics: int = 1, factor: float
         modes = low_modes(Kb, M, w_cut**2, n_min)
     else:
         p1, p2 = split.p1, split.p2
-        half = low_modes(Kb[p1][:, p1], M[p1][:, p1], w_cut**2, (n_min + 1) // 2)
+        if p1.size <= DENSE_MODES:  # the same entries, without sparse fancy indexing (~0.1 ms)
+            Kh, Mh = (_dense(A)[np.ix_(p1, p1)] for A in (Kb, M))
+        else:
+            Kh, Mh = Kb[p1][:, p1], M[p1][:, p1]
+        half = low_modes(Kh, Mh, w_cut**2, (n_min + 1) // 2)
         modes = np.zeros((n, 2 * half.shape[1]))
         modes[p1, : half.shape[1]] = half
         modes[p2, half.shape[1] :] = split.sign[:, None] * half  # K2 = S K1 S, M2 = S M1 S
@@ -696,8 +705,8 @@ DENSE_MODES = 200  # up to this many DOFs, LAPACK's dense eigh beats shift-inver
 
 
 def low_modes(K, M, w2_max: float, n_min: int) -> np.ndarray:
-    """M-orthonormal undamped modes of (K, M) (sparse, K positive definite) with ω² < w2_max,
-    at least ``n_min`` of them, in ascending order, (n × m).
+    """M-orthonormal undamped modes of (K, M) (sparse, or dense up to ``DENSE_MODES`` DOFs; K
+    positive definite) with ω² < w2_max, at least ``n_min`` of them, in ascending order, (n × m).
 
     Dense up to ``DENSE_MODES`` DOFs; above, ARPACK in shift-invert mode about 0 (one LU of K,
     :func:`_lu`; M-products by BLAS's band product for a banded M) for a growing number of
@@ -723,7 +732,7 @@ def low_modes(K, M, w2_max: float, n_min: int) -> np.ndarray:
                 keep = max(int(np.searchsorted(w2, w2_max)), n_min)
                 return phi[:, :keep]
             count *= 2
-    Kd, Md = sp.csc_matrix(K).toarray(), sp.csc_matrix(M).toarray()
+    Kd, Md = _dense(K), _dense(M)
     w2, phi = sl.eigh(Kd, Md, subset_by_value=(-np.inf, w2_max))
     if w2.size < n_min:
         w2, phi = sl.eigh(Kd, Md, subset_by_index=(0, n_min - 1))

@@ -89,9 +89,9 @@ def _orbit(system, H, w):
     return hb, hb.solve(w)
 
 
-# (LIFT_RATIO, LIFT_STEPS): the default (40 states ≥ 6 · 2k = 36: no step maps multiplied, in
-# chunks of 16 steps), chunks of 5 steps (a shorter last one), and the plain maps' product
-PATHS = [(6, 16), (6, 5), (100, 16)]
+# (LIFT_RATIO, LIFT_STEPS): the triangular system (no step maps multiplied) in chunks of 16 steps
+# and of 5 steps (a shorter last one), and the maps' product
+PATHS = [(0, 16), (0, 5), (1000, 16)]
 
 
 @pytest.mark.parametrize("path", PATHS)
@@ -125,7 +125,6 @@ def test_single_level_and_step_maps_equal_the_plain_rule(path, monkeypatch):
     monkeypatch.setattr(stab, "LIFT_RATIO", path[0])
     monkeypatch.setattr(stab, "LIFT_STEPS", path[1])
     system = _rotor_like()
-    assert 2 * system.n_dof >= stab.LIFT_RATIO * 2 * 3 or path[0] == 100
     hb, x = _orbit(system, 3, 20.0)
     w, N = 20.0, 24
     tau = 2 * np.pi * np.arange(N + 1) / N
@@ -142,7 +141,7 @@ def test_single_level_and_step_maps_equal_the_plain_rule(path, monkeypatch):
     assert gap.max() < 1e-12 * np.abs(mu_ref).max()
 
 
-@pytest.mark.parametrize("lift_ratio", [6, 0])
+@pytest.mark.parametrize("lift_ratio", [8, 0])
 def test_point_stability_matches_the_plain_rule_on_duffing(lift_ratio, monkeypatch):
     """Duffing (1 DOF) on its resonant branch at H = 7: point_stability's multipliers equal the
     Richardson estimate from the plain products at the same N (by the maps' product, m = 2k,
@@ -185,3 +184,18 @@ def test_linear_system_is_the_exponential_of_the_period():
     for n_steps in (5, 8):
         for phi in stab.monodromy_levels(hb, np.zeros(0), w, n_steps, 3, "etd"):
             assert np.max(np.abs(phi - ref)) < 1e-11 * np.max(np.abs(ref))
+
+
+def test_low_modes_of_dense_halves_equal_the_sparse_ones():
+    """reduced_system hands low_modes a plane's dense sub-blocks up to DENSE_MODES DOFs (no
+    sparse fancy indexing): the same entries, so bitwise the same modes."""
+    import scipy.sparse as sp
+
+    n = 40
+    K = sp.diags([np.full(n - 1, -1e4), np.linspace(2e4, 3e4, n), np.full(n - 1, -1e4)], [-1, 0, 1])
+    M = sp.diags([np.full(n - 1, 0.1), np.linspace(1.0, 2.0, n), np.full(n - 1, 0.1)], [-1, 0, 1])
+    K, M = sp.csc_matrix(K), sp.csc_matrix(M)
+    p = np.arange(0, n, 2)
+    a = stab.low_modes(K[p][:, p], M[p][:, p], 2e4, 5)
+    b = stab.low_modes(K.toarray()[np.ix_(p, p)], M.toarray()[np.ix_(p, p)], 2e4, 5)
+    assert a.shape[1] >= 5 and np.array_equal(a, b)
