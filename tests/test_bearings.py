@@ -19,6 +19,7 @@ BAD = DATA / "bad_linear"
 BAD_FILES = {
     "only_kvv": ("supports.s1.k_b", "missing"),
     "list_without_speeds": ("supports.s1.k_vv", "needs speed_rpm"),
+    "shorthand_list_without_speeds": ("supports.s1.k_b", "needs speed_rpm"),
     "table_wrong_length": ("supports.s1.k_vv", "expected 3 values"),
     "speeds_not_increasing": ("supports.s1.speed_rpm", "strictly increasing"),
     "speeds_without_table": ("supports.s1.speed_rpm", "no coefficient is a list"),
@@ -76,6 +77,30 @@ def test_file_values_and_shorthand():
     k, c = seal.matrices()
     assert k.shape == (4, 2, 2) and k[2, 0, 1] == 5e4 and k[3, 1, 0] == -9e4
     np.testing.assert_array_equal(c[:, 0, 0], 50.0)
+
+
+def test_a_shorthand_table_is_the_table_of_both_direct_coefficients(tmp_path):
+    """Reference: the same seal written with k_vv and k_ww (c_vv, c_ww) lists; a direct
+    coefficient written beside the shorthand list keeps its own value."""
+    base = "name: t\nmaterial: {E: 2.1e11, rho: 7850}\nshaft: [{length: 1.0, outer_radius: 0.02}]\n"
+    base += "supports: {a: {position: 0.0, k_b: 1.0e7}, b: {position: 1.0, k_b: 1.0e7}}\n"
+    seal = "seals: {g: {position: 0.5, speed_rpm: [0, 3000, 6000], %s}}\n"
+    files = {
+        "short": "k_b: [1.0e5, 2.0e5, 4.0e5], c_b: [10.0, 20.0, 30.0], k_ww: 7.0e5",
+        "long": "k_vv: [1.0e5, 2.0e5, 4.0e5], k_ww: 7.0e5, c_vv: [10.0, 20.0, 30.0], "
+        "c_ww: [10.0, 20.0, 30.0]",
+    }
+    mats = {}
+    for name, text in files.items():
+        (tmp_path / f"{name}.yaml").write_text(base + seal % text)
+        (g,) = load_model(tmp_path / f"{name}.yaml").seals
+        mats[name] = g.matrices()
+    for a, b in zip(mats["short"], mats["long"], strict=True):
+        np.testing.assert_array_equal(a, b)
+    k, c = mats["short"]
+    np.testing.assert_array_equal(k[:, 0, 0], [1e5, 2e5, 4e5])
+    np.testing.assert_array_equal(k[:, 1, 1], 7e5)
+    np.testing.assert_array_equal(c[:, 1, 1], [10.0, 20.0, 30.0])
 
 
 def test_anisotropic_assembly_is_the_isotropic_one_per_plane():

@@ -33,6 +33,12 @@ BAD_MODELS = {
     ),
     "missing_shaft": ("shaft", "missing"),
     "missing_kb": ("supports.s1.k_b", "missing"),
+    "typo_kb_required": (
+        "supports.s1.kb",
+        "unknown key (allowed: c_b, c_vv, c_vw, c_wv, c_ww, "
+        "interpolation, k_b, k_bnl, k_vv, k_vw, k_wv, k_ww, position, sfd, "
+        "speed_rpm); did you mean 'k_b'?",
+    ),  # fmt: skip
     "wrong_type_length": ("shaft[0].length", "expected a number, got str"),
     "bool_as_number": ("masses.d1.m", "expected a number, got bool"),
     "negative_length": ("shaft[1].length", "must be > 0"),

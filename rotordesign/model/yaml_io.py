@@ -298,6 +298,10 @@ def _speed_table(cls: type):
             if key not in allowed:
                 raise InputError(f, join(path, str(key)), unknown_key(key, allowed))
         if "speed_rpm" not in item:
+            for short in ("k_b", "c_b"):
+                if isinstance(item.get(short), list):
+                    raise InputError(f, join(path, short), "a list of values needs speed_rpm: "
+                                     "[...] (the speeds they belong to)")  # fmt: skip
             return item, {"speeds": ()}
         at = join(path, "speed_rpm")
         rpm = convert(item["speed_rpm"], tuple[float, ...], f, at)
@@ -308,16 +312,28 @@ def _speed_table(cls: type):
         if rpm[0] < 0:
             raise InputError(f, at, f"speeds must be ≥ 0 rpm, got {rpm[0]:g}")
         rest = {k: v for k, v in item.items() if k != "speed_rpm"}
+        for short, direct in (("k_b", ("k_vv", "k_ww")), ("c_b", ("c_vv", "c_ww"))):
+            if isinstance(rest.get(short), list):  # the shorthand as a table: both directions
+                values = convert(rest[short], tuple[float, ...], f, join(path, short))
+                if len(values) != len(rpm):
+                    raise InputError(f, join(path, short), f"expected {len(rpm)} values (one "
+                                     f"per speed_rpm), got {len(values)}")  # fmt: skip
+                for name in direct:  # a direct coefficient written beside it wins, as always
+                    rest.setdefault(name, list(values))
+                rest[short] = 0.0
         return rest, {"speeds": tuple(x / RPM for x in rpm)}
 
     return prepare
 
 
 def _support_fields(item: Any, f: str, path: str) -> tuple[Any, dict]:
-    """A support's stiffness must be written (``k_b: 0`` for none): forgetting it is a mistake."""
+    """A support's stiffness must be written (``k_b: 0`` for none): forgetting it is a mistake.
+    An unknown key is reported first: ``kb: 1e8`` is a typo of k_b, not a missing k_b."""
+    prepare = _speed_table(Support)
     if isinstance(item, dict) and "k_b" not in item and not {"k_vv", "k_ww"} <= set(item):
+        prepare(item, f, path)  # raises on an unknown key, with "did you mean"
         raise InputError(f, join(path, "k_b"), "missing (required field; or give k_vv and k_ww)")
-    return _speed_table(Support)(item, f, path)
+    return prepare(item, f, path)
 
 
 def _check_coefficients(s, f: str, p: str) -> None:

@@ -1,0 +1,4 @@
+name: bad
+material: {E: 2.1e11, rho: 7850}
+shaft: [{length: 1.0, outer_radius: 0.02}]
+supports: {s1: {position: 0.0, k_b: [1e6, 2e6]}}
