@@ -126,7 +126,8 @@ def test_ipopt_optimum_beats_grid_and_is_verified():
 def test_analysis_writes_results(tmp_path):
     """The analysis contract (force objective, amplitude limit, a 2-point Pareto front): CSV,
     markdown and figures written, a JSON-serialisable summary that reports the verification and
-    the standard case keys (reference: the same verification as the test above)."""
+    the standard case keys of every output node (reference: the same verification as the test
+    above)."""
     import json
 
     from rotordesign.analyses.base import AnalysisContext
@@ -134,7 +135,7 @@ def test_analysis_writes_results(tmp_path):
     from rotordesign.analyses.optimise import Variable as OptVariable
 
     ctx = AnalysisContext(load_model(MODEL), tmp_path, progress=lambda _: None, figures=True,
-                          nodes=("d2", "s2"))  # fmt: skip
+                          nodes=("d1", "d2", "s2"))  # fmt: skip
     opts = Options(
         variables=(OptVariable("supports.s2.sfd.C", 3e-5, 1e-4),),
         objective=("force_s2",),
@@ -151,6 +152,10 @@ def test_analysis_writes_results(tmp_path):
     assert summary["evaluations"]["continuation_runs"] == 2  # the start and the closing check
     assert summary["pareto"]["verified_by_continuation"]
     assert set(summary["force_max"]) == {"s1", "s2", "s3"} and "d2" in summary["peak"]
+    # every output node is reported, d1 too (in no objective or limit)
+    assert "d1" in summary["peak"]
+    for f in ("frc_before.csv", "frc_after.csv"):
+        assert "amplitude_d1_m" in (tmp_path / f).read_text().splitlines()[0].split(",")
     for f in ("ipopt_history.csv", "designs.csv", "designs.md", "verification.csv",
               "frc_before.csv", "frc_after.csv", "optimise_frc.png", "pareto.csv",
               "pareto.png"):  # fmt: skip

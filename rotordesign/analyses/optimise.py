@@ -306,7 +306,8 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
                              options.pareto_points, first=first, progress=ctx.progress)  # fmt: skip
     ctx.progress("optimise: verifying the optimum by continuation and Newmark")
     checked = (*objective, *limits)
-    extra = tuple(f"force_{s}" for s in supports)
+    # every output node is reported (frc_before/after.csv, the summary), not only those checked
+    extra = tuple(f"force_{s}" for s in supports) + tuple(f"amplitude_{n}" for n in locations)
     ver = verify(space, best.p, ps, {n: best.peaks[n] for n in checked},
                  newmark=options.verify_newmark, progress=ctx.progress, extra=extra)  # fmt: skip
     before = verify(space, p0, ps, {n: base.top(n).value for n in checked}, newmark=False,
