@@ -17,6 +17,7 @@ springs of 5e5 N/m and dampers of 150 N s/m (a single-DOF rotor: k = 1e6 N/m, c 
 """
 
 import dataclasses
+import json
 import math
 
 import numpy as np
@@ -94,6 +95,12 @@ def test_linear_check_on_the_case_worked_by_hand(tmp_path, n_min, passed):
     assert c["margin_pct"] == pytest.approx(100 * (n_min - h["Nc"]) / n_min, rel=1e-4)
     assert c["required_pct"] == pytest.approx(17 * (1 - 1 / (h["AF"] - 1.5)), rel=1e-5)
     assert c["passed"] is passed and s["passed"] is passed
+    # the verdict reaches the study table and its printed line (study/summary.py)
+    from rotordesign.study.summary import case_row, format_rows
+
+    row = case_row("c", {}, {"status": "done", "summary": json.loads(json.dumps(s))})
+    assert row["verdict"] == ("PASS" if passed else "FAIL")
+    assert format_rows([row])[0].startswith(f"c: done; {row['verdict']}")
     (a,) = s["amplitudes"]
     w = n_min / RPM
     X = h["U"] * w**2 / abs(1e6 - 10 * w**2 + 300j * w)

@@ -15,6 +15,8 @@ standard summary keys its analysis returned (:mod:`rotordesign.analyses.summary_
     bistable_rpm                                bands with two stable responses ("lo-hi lo-hi")
     nonlinear_elements                          a linear analysis: each SFD / cubic support
                                                 "left out" or "linearised" (when it has any)
+    verdict                                     PASS / FAIL of an analysis that judges the
+                                                design (api684: every criterion met)
 
 A case that did not finish has its status and reason and empty result columns. Written from the
 cases' ``case.json`` records, so it also covers the cases finished by earlier runs.
@@ -47,6 +49,8 @@ def case_row(case_id: str, values: dict, record: dict | None) -> dict[str, str]:
             entry = entry or {}
             row[f"{prefix}_{name}_{unit}"] = _number(entry.get(value_key))
             row[f"{prefix}_{name}_rpm"] = _number(entry.get("rpm"))
+    if isinstance(summary.get("passed"), bool):  # an analysis' own judgement (api684)
+        row["verdict"] = "PASS" if summary["passed"] else "FAIL"
     note = summary.get("nonlinear_elements")  # a linear analysis: SFDs left out / linearised
     if note:
         row["nonlinear_elements"] = "; ".join(f"{k}: {v}" for k, v in note.items())
@@ -95,6 +99,8 @@ def format_rows(table: list[dict[str, str]]) -> list[str]:
         parts = [
             f"{r['case_id']}: {r['status']}" + (f" ({r['reason']})" if r.get("reason") else "")
         ]
+        if r.get("verdict"):
+            parts.append(r["verdict"])
         peaks = [f"{c[5:-2]} {float(v) * 1e6:.3g} µm @ {_rpm(r, c[:-2])}" for c, v in r.items()
                  if c.startswith("peak_") and c.endswith("_m") and v]  # fmt: skip
         forces = [f"{c[10:-2]} {float(v):.4g} N @ {_rpm(r, c[:-2])}" for c, v in r.items()
