@@ -190,10 +190,18 @@ def _wait_for_cases(out: Path, n: int, proc: subprocess.Popen, timeout: float = 
 
 
 @pytest.mark.parametrize(
-    ("sig", "jobs"), [(signal.SIGKILL, 1), (signal.SIGINT, 1), (signal.SIGINT, 2)]
+    ("sig", "jobs"),
+    [
+        (signal.SIGKILL, 1),
+        (signal.SIGINT, 1),
+        (signal.SIGINT, 2),
+        (signal.SIGTERM, 1),
+        (signal.SIGTERM, 2),
+    ],  # fmt: skip
 )
 def test_killed_run_keeps_finished_cases(tmp_path, sig, jobs):
-    """Kill the runner after two cases; every finished case survives intact and is skipped.
+    """Kill the runner after two cases; every finished case survives intact and is skipped;
+    after Ctrl-C or SIGTERM the manifest says which cases are pending.
     Cases 3-6 wait for a gate file that opens only after the kill, so exactly two have finished
     whatever the machine's load (no race between the kill and the cases)."""
     gate = tmp_path / "gate"
@@ -205,11 +213,13 @@ def test_killed_run_keeps_finished_cases(tmp_path, sig, jobs):
     kept = case_records(tmp_path / "r")
     assert len(kept) == 2, err
     assert all(rec["status"] == "done" for rec in kept.values())
-    if sig == signal.SIGINT:
+    if sig in (signal.SIGINT, signal.SIGTERM):  # SIGTERM (timeout, a scheduler) as Ctrl-C
         assert proc.returncode == 130, err
         assert "interrupted" in err
         manifest = json.loads((tmp_path / "r/kb/manifest.json").read_text())
         assert manifest["status"] == "interrupted" and len(manifest["pending"]) == 4
+        rows = (tmp_path / "r/kb/summary.csv").read_text().splitlines()[1:]
+        assert sum(",done," in r for r in rows) == 2  # the finished cases' rows, the rest not run
         assert not list((tmp_path / "r/kb/cases").glob(".tmp-*"))
     else:
         assert proc.returncode == -signal.SIGKILL

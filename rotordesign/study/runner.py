@@ -82,14 +82,33 @@ def run_study(
     ``rerun=True`` recomputes finished cases too; each old result stays until its new one has
     been written, so an interrupted rerun still loses nothing. A second run of the same study
     into the same ``out_root`` while this one runs is refused (:class:`InputError`).
+    SIGTERM (``timeout``, a batch scheduler's stop) ends the run as Ctrl-C does: the finished
+    cases are kept, manifest.json and summary.csv written, KeyboardInterrupt raised.
     """
     out_dir = Path(out_root) / study.name
     cases_dir = results_folder(out_root, study.name)
     lock = _lock(out_dir)  # held until we return: temporaries found now are stale, not another's
+    previous = _sigterm_interrupts()
     try:
         return _run_locked(study, out_dir, cases_dir, jobs, figures, scheduler, echo, rerun)
     finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
         os.close(lock)  # releases the lock; the file stays (removing it would race a new run)
+
+
+def _sigterm_interrupts():
+    """Make SIGTERM raise KeyboardInterrupt here (the main thread only can set handlers);
+    returns the handler it replaced, or None where it set none."""
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return None
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    return signal.signal(signal.SIGTERM, interrupt)
 
 
 def results_folder(out_root: str | Path, study: str) -> Path:
