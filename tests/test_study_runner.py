@@ -91,10 +91,13 @@ def test_rerun_skips_finished_cases_and_reruns_stale_ones(tmp_path):
     path = write_study(tmp_path, n=3)
     run_study(load_study(path), tmp_path / "r", jobs=1, echo=quiet)
     before = {k: v["finished"] + str(v["time_s"]) for k, v in case_records(tmp_path / "r").items()}
+    manifest = (tmp_path / "r/kb/manifest.json").read_bytes()
     again = run_study(load_study(path), tmp_path / "r", jobs=1, echo=quiet)
     assert again.count("skipped") == 3 and again.count("done") == 0
     after = {k: v["finished"] + str(v["time_s"]) for k, v in case_records(tmp_path / "r").items()}
     assert after == before  # untouched
+    # a run that computed nothing keeps the manifest of the run that made the results
+    assert (tmp_path / "r/kb/manifest.json").read_bytes() == manifest
     # changed options change every case's fingerprint: nothing stale is skipped
     changed = run_study(load_study(write_study(tmp_path, ", speeds_rpm: [5]", n=3)), tmp_path / "r",
                         jobs=1, echo=quiet)  # fmt: skip

@@ -111,6 +111,17 @@ def _sigterm_interrupts():
     return signal.signal(signal.SIGTERM, interrupt)
 
 
+def _complete_manifest(out_dir: Path) -> bool:
+    """Whether ``out_dir`` has the manifest of a run that left no case pending. A run that
+    computed nothing (every case finished earlier, same inputs) keeps it: it describes the run
+    that made these results (and results kept in a repository stay unchanged)."""
+    try:
+        old = json.loads((out_dir / "manifest.json").read_text())
+    except (OSError, ValueError):
+        return False
+    return isinstance(old, dict) and old.get("pending") == [] and old.get("status") != "interrupted"
+
+
 def results_folder(out_root: str | Path, study: str) -> Path:
     """``out_root/<study>/cases``, created, as an absolute path (workers may run elsewhere, as
     with Dask); :class:`InputError` naming ``out_root`` if it cannot be (a file, read-only)."""
@@ -203,7 +214,8 @@ def _run_locked(study, out_dir, cases_dir, jobs, figures, scheduler, echo, rerun
     )
     errors = []  # the cases are safe on disk whatever happens here; the run still says so
     try:
-        write_manifest(study, report, out_dir, started, executor, combined)
+        if tasks or interrupted or not _complete_manifest(out_dir):
+            write_manifest(study, report, out_dir, started, executor, combined)
     except OSError as e:
         errors.append(f"could not write manifest.json: {e}")
     try:
