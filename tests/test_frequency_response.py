@@ -224,3 +224,22 @@ def test_unbalance_analysis_lists_the_closed_form_peak_and_overlays_cases(tmp_pa
     assert len(rpm) == 51 and set(amps) == {"disk", "a"}
     assert unbalance.combine(cases, tmp_path) == {"n_curves": 2}
     assert (tmp_path / "frc_linear_overlay_disk.png").exists()
+
+
+def test_unbalance_analysis_from_rest(tmp_path):
+    """A speed range from 0 rpm: the response at rest is zero (no unbalance force), the peak is
+    the closed-form damped SDOF one (reference as above), the figure is drawn on a log axis."""
+    from rotordesign.analyses import unbalance
+    from rotordesign.analyses.base import AnalysisContext
+
+    k, m, me, c_b = 1e6, 10.0, 1e-4, 300.0
+    options = unbalance.Options(speed_range_rpm=(0.0, 4500.0), n_speeds=91, log_scale=True)
+    ctx = AnalysisContext(rigid_jeffcott(c_b=c_b, E=2.1e16), tmp_path, progress=lambda s: None,
+                          figures=True, nodes=("disk",))  # fmt: skip
+    summary = unbalance.run(ctx, options)
+    zeta = c_b / np.sqrt(k * m)
+    (peak,) = summary["peaks"]["disk"]
+    assert peak["amplitude_m"] == pytest.approx(me / (m * 2 * zeta * np.sqrt(1 - zeta**2)), 1e-5)
+    rpm, amps = unbalance.read_curve(tmp_path / "frc_linear.csv")
+    assert rpm[0] == 0.0 and amps["disk"][0] == 0.0
+    assert (tmp_path / "frc_linear.png").stat().st_size > 0

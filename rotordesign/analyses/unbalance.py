@@ -32,8 +32,8 @@ class Options:
 
     def __post_init__(self) -> None:
         lo, hi = self.speed_range_rpm
-        if not 0 < lo < hi:
-            raise ValueError(f"speed_range_rpm must be increasing and positive, got {lo}, {hi}")
+        if not 0 <= lo < hi:  # from rest: the response there is zero (no unbalance force)
+            raise ValueError(f"speed_range_rpm must be increasing and ≥ 0, got {lo}, {hi}")
         if self.n_speeds < 3:
             raise ValueError("n_speeds must be ≥ 3")
 
