@@ -249,6 +249,7 @@ SLIPS = {  # file -> the field each units slip is reported at (issue 13 item 5)
     "stiffness_in_N_per_mm": "supports.left.k_b: support stiffness 1 N/m is outside",
     "viscosity_in_cP": "supports.left.sfd.mu: oil viscosity 30 Pa s is outside",
     "unbalance_in_g_mm": "unbalance.u1.me: me = 100 kg m moves the mass centre",
+    "mesh_in_mm": "mesh.max_element_length: 50 m is longer than the shaft (0.5 m)",
 }
 
 

@@ -162,3 +162,24 @@ def test_largest_quasiperiodic_radius_is_in_the_summary_and_its_table():
     row = case_row("c", {}, {"status": "done", "summary": {"quasiperiodic_max": got}})
     assert row["quasiperiodic_max_a_m"] == "4.4e-05" and row["quasiperiodic_max_a_rpm"] == "5000"
     assert "quasi-periodic up to a 44 µm @ 5000 rpm, b 12 µm @ 2000 rpm" in format_rows([row])[0]
+
+
+def test_a_torus_that_shrank_back_ends_at_the_other_neimark_sacker_point():
+    """A torus traced from one Neimark–Sacker point that shrinks back onto the periodic orbit
+    at another is that point's family too (it was traced twice and listed as torus1 and torus2
+    on a new user's rotor). Reference: tori written by hand — one that shrank back at 4764 rpm
+    (steps of 2 rpm), one stopped at the ε limit there."""
+    from rotordesign.hb.torus_branch import SHRANK, TorusBranch
+
+    def torus(rpm, message):
+        w = np.asarray(rpm) * np.pi / 30
+        return TorusBranch(w, w / 3, np.zeros((len(w), 1)), ("a",), np.zeros((len(w), 1)),
+                           np.ones((len(w), 1)), (), np.zeros((len(w), 0)), "STOPPED", message,
+                           3, w[0])  # fmt: skip
+
+    shrank = torus([4608, 4700, 4762, 4764], f"{SHRANK} at 4764.3 rpm (a second NS point)")
+    at_limit = torus([4608, 4700, 4762, 4764], "support1.sfd: ε = 0.951 ≥ limit 0.95")
+    rad = np.pi / 30
+    assert shrank.ends_at(4764.3 * rad) and shrank.ends_at(4767.9 * rad)
+    assert not shrank.ends_at(4770 * rad) and not shrank.ends_at(4608 * rad)
+    assert not at_limit.ends_at(4764.3 * rad)

@@ -71,12 +71,14 @@ def extend(hb, result: FRC, speed_range, locations, settings, stability, eps_lim
     if search.quasiperiodic:
         model = floquet_model(hb, max(speed_range))
         for _, c in branches(result):
+            mine = []  # this branch's tori: one that shrank back at b is b's family already
             for b in c.bifurcations if c.period == 1 else ():
-                if b.kind != NEIMARK_SACKER:
+                if b.kind != NEIMARK_SACKER or any(t.ends_at(b.speed) for t in mine):
                     continue
                 t = trace_torus(hb.system, hb, model, b, speed_range, locations,
                                 search.torus_harmonics, settings, eps_limit)  # fmt: skip
                 tori.append(t)
+                mine.append(t)
                 if t.status not in ("COMPLETED", "STOPPED"):
                     failed.append(f"torus from {b.speed * RPM:.1f} rpm: {t.message}")
     result = replace(result, quasiperiodic=tuple(tori), warnings=result.warnings + tuple(failed))

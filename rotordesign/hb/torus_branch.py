@@ -33,6 +33,11 @@ from rotordesign.units import RPM
 ENVELOPE_GRID = 48
 
 
+# a torus traced from one Neimark–Sacker point that ends by shrinking onto the periodic orbit
+# ends at another: the same family (hb_bifurcations.extend does not trace it again from there)
+SHRANK = "the torus shrank back onto the periodic orbit"
+
+
 @dataclass(frozen=True)
 class TorusBranch:
     speeds: np.ndarray  # Ω [rad/s]
@@ -47,6 +52,13 @@ class TorusBranch:
     message: str
     n_harmonics: int
     start_speed: float  # Ω₀ of the Neimark–Sacker point [rad/s]
+
+    def ends_at(self, speed: float) -> bool:
+        """Whether this torus shrank back onto the periodic orbit at ``speed`` [rad/s] (within
+        two of its last steps): the Neimark–Sacker point there is this family's other end."""
+        if not self.message.startswith(SHRANK) or len(self.speeds) < 2:
+            return False
+        return abs(speed - self.speeds[-1]) <= 2 * abs(self.speeds[-1] - self.speeds[-2])
 
     def as_dict(self) -> dict:
         """Plain JSON types: range, ω₂ and the envelope at the ends, status."""
@@ -165,8 +177,7 @@ def trace_torus(
             if value >= eps_limit:
                 return f"{name}: ε = {value:.4f} ≥ limit {eps_limit:g} at {w * RPM:.1f} rpm"
         if _torus_size(tb, x) < 0.1 * size0:
-            return (f"the torus shrank back onto the periodic orbit at {w * RPM:.1f} rpm "
-                    "(a second Neimark–Sacker point)")  # fmt: skip
+            return f"{SHRANK} at {w * RPM:.1f} rpm (a second Neimark–Sacker point)"
         return None
 
     span = abs(speed_range[1] - speed_range[0])

@@ -59,6 +59,12 @@ def plausibility_warnings(model: RotorModel, data: dict | None = None) -> list[s
     if model.length > SHAFT_LENGTH:
         why = f"the shaft is {model.length:g} m long, above {SHAFT_LENGTH:g} m (mm, not m?)"
         found.append(("shaft", why))
+    mesh = model.mesh.max_element_length
+    if mesh > model.length:
+        why = (f"{mesh:g} m is longer than the shaft ({model.length:g} m): elements only "
+               "between sections, masses and supports, the shaft's own modes coarse "
+               "(mm, not m?)")  # fmt: skip
+        found.append(("mesh.max_element_length", why))
     for s in model.supports:
         p = join("supports", s.name)
         k, _ = s.matrices()
