@@ -99,6 +99,18 @@ class TorusBasis:
         return slice((2 * s - 1) * k, 2 * s * k), slice(2 * s * k, (2 * s + 1) * k)
 
 
+def _grid_jacobian(Ep, ju, jv, E, ED) -> np.ndarray:
+    """J[c, i, d, j] = Σ_s Ep[c, s] (ju[s, i, j] E[s, d] + jv[s, i, j] ED[s, d]) as one BLAS
+    product: (Ep ⊗ [ju, jv]) over the 2N² samples times [E; ED]. (numpy's einsum over the same
+    indices loops without BLAS: 21 ms a term at 61 coefficients and 32² samples.)"""
+    c, n = Ep.shape
+    k = ju.shape[1]
+    jac = np.concatenate([ju, jv]).reshape(2 * n, k * k)  # (2N², k k): samples, then (i, j)
+    A = (np.concatenate([Ep, Ep], axis=1)[:, :, None] * jac[None]).transpose(0, 2, 1)
+    J = A.reshape(c * k * k, 2 * n) @ np.concatenate([E, ED])  # (c, i, j, d)
+    return J.reshape(c, k, k, -1).transpose(0, 1, 3, 2)
+
+
 class TorusBalance:
     """R(x, Ω) = 0 for x = (torus coefficients of the nonlinear coordinates, ω₂): the condensed
     two-frequency HB and the phase condition x[phase] = 0 (a residual protocol)."""
@@ -146,7 +158,7 @@ class TorusBalance:
             ju[:, sl, sl] = np.asarray(du).reshape(m, N, m).transpose(1, 0, 2)
             jv[:, sl, sl] = np.asarray(dv).reshape(m, N, m).transpose(1, 0, 2)
         F = Ep @ f
-        J = np.einsum("cs,sij,sd->cidj", Ep, ju, E) + np.einsum("cs,sij,sd->cidj", Ep, jv, ED)
+        J = _grid_jacobian(Ep, ju, jv, E, ED)
         dV1, dV2 = E @ (bs.derivative(0) @ coef), E @ (bs.derivative(1) @ coef)
         J1 = Ep @ np.einsum("sij,sj->si", jv, dV1)
         J2 = Ep @ np.einsum("sij,sj->si", jv, dV2)
