@@ -157,6 +157,7 @@ def test_unsettled_time_run_reports_its_radius_range_and_lines():
     assert abs(f1 - 27.0) < bin_hz and a1 == pytest.approx(abs(Z), rel=0.02)
     assert abs(f2 - 10.0) < bin_hz and a2 == pytest.approx(B, rel=0.05)
     assert got["kept_revolutions"] == 54
+    assert got["line_resolution_hz"] == pytest.approx(bin_hz, rel=1e-9)  # speed / kept revs
 
 
 def test_time_and_sweep_analyses_write_results(tmp_path):

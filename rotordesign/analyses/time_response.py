@@ -139,9 +139,13 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
             rng = ", ".join(f"{n} {a * 1e6:.4g}–{b * 1e6:.4g} µm"
                             for n, (a, b) in results[-1]["radius_range_m"].items())  # fmt: skip
             top = [f"{f:.2f}" for f, _ in results[-1]["spectral_lines"][labels[0]][:4]]
+            res = results[-1]["line_resolution_hz"]
+            coarse = (f" (coarse: raise keep_revolutions, e.g. to {COARSE_LINES}, to resolve a "
+                      "quasi-periodic motion's lines)"
+                      if results[-1]["kept_revolutions"] < COARSE_LINES else "")  # fmt: skip
             ctx.progress(f"time: {rpm:.0f} rpm: over the last {results[-1]['kept_revolutions']} "
                          f"rev the orbit radius ranges {rng}; strongest lines at {labels[0]}: "
-                         f"{', '.join(top)} Hz")  # fmt: skip
+                         f"{', '.join(top)} Hz, ± {res / 2:.2g} Hz{coarse}")  # fmt: skip
     return {
         "speeds": results,
         "integrator": options.integrator,
@@ -190,11 +194,17 @@ def _summary(rpm: float, ss, labels) -> dict:
     return out
 
 
+# fewer kept revolutions than this: the lines of a motion that does not settle are reported with
+# a hint (the bin width is the speed / kept revolutions: 8 revolutions at 78 Hz are 10 Hz bins)
+COARSE_LINES = 100
+
+
 def _unsettled_motion(ss, labels, n_lines: int = 6) -> dict:
     """Over the kept revolutions of a run that did not settle: per location the range of the
     orbit radius (min and max of the cubic spline through the samples, the last sample taken as
     the end point) and the ``n_lines`` strongest lines of the whirl spectrum [Hz, m] (negative
-    frequency: backward whirl), up to 4× the speed."""
+    frequency: backward whirl), up to 4× the speed, and the spectrum's bin width [Hz] (the speed
+    over the kept revolutions: a line's frequency is interpolated within a bin)."""
     from scipy.interpolate import CubicSpline
 
     from rotordesign.integrate.spectrum import lines, whirl_spectrum
@@ -210,6 +220,7 @@ def _unsettled_motion(ss, labels, n_lines: int = 6) -> dict:
         "spectral_lines": {m: [[f, a] for f, a in lines(freq, amp[:, j], 1e-3, n_lines)]
                            for j, m in enumerate(labels)},
         "kept_revolutions": int(round(n * dt * ss.speed / (2 * np.pi))),
+        "line_resolution_hz": float(freq[1] - freq[0]) if freq.size > 1 else float("nan"),
     }  # fmt: skip
 
 
