@@ -58,21 +58,26 @@ def _check_duplicates(node: yaml.Node, file: str, path: str, seen: set[int]) -> 
         return
     seen.add(id(node))
     if isinstance(node, yaml.MappingNode):
-        first: dict[str, int] = {}
+        first: dict[str, tuple[int, int]] = {}
         for key_node, value_node in node.value:
             if key_node.tag == "tag:yaml.org,2002:merge":  # `<<: *base` may be overridden
                 continue
             key = key_node.value if isinstance(key_node, yaml.ScalarNode) else str(key_node.id)
-            line = key_node.start_mark.line + 1
+            at = (key_node.start_mark.line + 1, key_node.start_mark.column + 1)
             if key in first:
-                raise InputError(
-                    file,
-                    join(path, key),
-                    f"duplicate key (line {line}, first at line {first[key]}); "
-                    "YAML would silently keep only the last",
-                )
-            first[key] = line
+                where = _where(at, first[key])
+                raise InputError(file, join(path, key), f"duplicate key ({where}); YAML would "
+                                 "silently keep only the last")  # fmt: skip
+            first[key] = at
             _check_duplicates(value_node, file, join(path, key), seen)
     elif isinstance(node, yaml.SequenceNode):
         for i, item in enumerate(node.value):
             _check_duplicates(item, file, join(path, i), seen)
+
+
+def _where(at: tuple[int, int], first: tuple[int, int]) -> str:
+    """'line 7, first at line 5'; with the columns where both are on one line (a flow mapping
+    such as ``{m: 1, m: 2}``)."""
+    if at[0] != first[0]:
+        return f"line {at[0]}, first at line {first[0]}"
+    return f"line {at[0]}, column {at[1]}, first at column {first[1]}"
