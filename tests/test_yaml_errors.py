@@ -54,8 +54,10 @@ BAD_MODELS = {
     "unbalance_outside": ("unbalance.u1.position", "outside the shaft"),
     "duplicate_support": ("supports.s1", "duplicate key (line 7, first at line 5)"),
     "duplicate_field": ("masses.d1.m", "duplicate key"),
-    "duplicate_field_flow": ("masses.d1.m",
-                             "duplicate key (line 5, column 31, first at column 23)"),  # fmt: skip
+    "duplicate_field_flow": (
+        "masses.d1.m",
+        "duplicate key (line 5, column 31, first at column 23)",
+    ),  # fmt: skip
     "duplicate_name_mass_support": ("supports.b1", "duplicate name"),
     "unbalance_unknown_mass": ("unbalance.u1.at", "no mass named 'c6'"),
     "unbalance_at_and_position": ("unbalance.u1", "exactly one of"),
