@@ -83,7 +83,12 @@ class Options:
 
 
 def check(options: Options, model) -> None:
-    """Options against the study's model (when it is loaded): load_supports name supports."""
+    """Options against the study's model (when it is loaded): load_supports name supports; the
+    supports hold the rotor (the journal loads solve with the static stiffness K, as does the
+    harmonic balance response's 0th harmonic)."""
+    from rotordesign.model.rest import check_held_statically
+
+    check_held_statically(model, "api684 (the journal static loads)")
     have = [s.name for s in model.supports]
     for i, name in enumerate(options.load_supports):
         if name not in have:

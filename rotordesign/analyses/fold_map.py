@@ -55,6 +55,14 @@ class Options:
             raise ValueError(f"curve_step_max must be in (0, 0.2], got {self.curve_step_max}")
 
 
+def check(options: Options, model) -> None:
+    """The fold map traces harmonic balance branches: the supports must hold the rotor
+    (:func:`rotordesign.analyses.hb_response.check`)."""
+    from rotordesign.model.rest import check_held_statically
+
+    check_held_statically(model, "harmonic balance")
+
+
 def _frc(system, options: Options, locs, hb: HarmonicBalance | None = None) -> FRC:
     lo, hi = (s / RPM for s in options.speed_range_rpm)
     dlam = options.max_step_rpm / (options.speed_range_rpm[1] - options.speed_range_rpm[0])

@@ -88,6 +88,15 @@ class Options:
             )
 
 
+def check(options: Options, model) -> None:
+    """Options against the study's model (when the study is loaded): harmonic balance solves
+    the orbit's mean position (its 0th harmonic) with the static stiffness K, so the supports
+    must hold the rotor whatever the load (an InputError at ``supports.<name>`` otherwise)."""
+    from rotordesign.model.rest import check_held_statically
+
+    check_held_statically(model, "harmonic balance")
+
+
 def locations(rotor, names: tuple[str, ...]) -> dict[str, np.ndarray]:
     """Placements of the output nodes (support or mass names; empty: every support)."""
     names = names or tuple(s.name for s in rotor.model.supports)

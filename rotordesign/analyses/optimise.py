@@ -134,9 +134,14 @@ def check(options: Options, model) -> None:
     design variable names a known field of an existing support (an SFD variable a support with
     an SFD), every output an existing node / support (with an SFD for ε). Raises ValueError
     ``field.path: reason``."""
+    from rotordesign.model.rest import check_held_statically
     from rotordesign.optimise.design import _kind
     from rotordesign.optimise.outputs import parse
 
+    if not any(v.name.endswith((".k_b", ".position")) for v in options.variables):
+        # harmonic balance needs the rotor held (K⁻¹); a design that moves a support or sets
+        # k_b may hold it where the model does not (HB says so at the design it cannot solve)
+        check_held_statically(model, "harmonic balance")
     supports = {s.name: s for s in model.supports}
     for i, v in enumerate(options.variables):
         try:

@@ -59,6 +59,163 @@ def place(op: np.ndarray, a: slice, b: slice, Hh: np.ndarray) -> None:
     op[a, a], op[a, b], op[b, a], op[b, b] = Hh.real, Hh.imag, -Hh.imag, Hh.real
 
 
+# --- is the linear structure held? (D_0 = K nonsingular) ---------------------------------------
+# HB's 0th harmonic (the orbit's mean position) solves with D_0 = K. K is singular when a
+# rigid-body motion of the rotor meets no linear stiffness (e.g. a pivot about the one stiff
+# bearing, the other on an SFD with k_b = 0: the film has no static stiffness); round-off then
+# makes it a tiny but nonzero pivot, and HB's Newton failed for no visible reason. The test is
+# the 1-norm condition estimate of the symmetrically scaled S = D K D, D = diag|K_ii|^(-1/2)
+# (translations [m] and slopes [rad] weigh alike): LAPACK's dgecon on small dense models, its
+# Hager–Higham estimator (xLACN2, which dgecon and dgbcon run) with the band or sparse LU's
+# solves otherwise (dgbcon itself took 2.4 ms on the 2576-DOF paper rotor, its triangular band
+# solves are slow; this 0.3 ms). K is singular to working precision when rcond(S) < ε (κ ε ≥ 1:
+# no correct digit in a solve; LAPACK's own criterion in xGESVX). Measured, estimate against the
+# exact 1/κ₁(S) of the dense inverse: equal to 3 digits for the held rotors, within 2× for the
+# singular ones; unheld (an SFD on k_b = 0 beside a 1e8 N/m bearing, the paper rotor with its
+# supports 2 and 3 on k_b = 0) 4.4e-19 to 1.1e-17; held from 5.8e-14 (964 DOFs, the SFD on
+# k_b = 1e3 N/m) to 1.2e-6 (the paper rotor, 176 DOFs). The smallest-to-largest pivot ratio
+# of K's LU was the cheaper alternative, with less margin: 1.1e-16 to 1.7e-15 unheld.
+SINGULAR_RCOND = np.finfo(float).eps
+
+
+class UnheldStructure(Exception):
+    """K is singular to working precision: HB's 0th harmonic is undetermined. Deliberately not a
+    LinAlgError (nor RuntimeError): the continuation correctors take those for a failed step and
+    would retry with smaller steps until the reason is lost."""
+
+    def __init__(self, message: str, supports: tuple[str, ...] = (), rcond: float = 0.0):
+        super().__init__(message)
+        self.supports, self.rcond = supports, rcond
+
+
+def _norm1_inverse(solve, solve_t, n: int) -> float:
+    """‖A⁻¹‖₁ estimated from solves with A and Aᵀ: Hager's method with Higham's refinements,
+    LAPACK's xLACN2 (which xGECON and xGBCON call); a lower bound, exact more often than not."""
+    x = np.full(n, 1.0 / n)
+    y = solve(x)
+    est = float(np.abs(y).sum())
+    if n == 1 or not np.isfinite(est):
+        return est if np.isfinite(est) else np.inf
+    sign = np.where(y >= 0, 1.0, -1.0)
+    z = solve_t(sign)
+    j = int(np.argmax(np.abs(z)))
+    for _ in range(4):
+        x = np.zeros(n)
+        x[j] = 1.0
+        y = solve(x)
+        new = float(np.abs(y).sum())
+        if not np.isfinite(new):
+            return np.inf
+        new_sign = np.where(y >= 0, 1.0, -1.0)
+        if new <= est or np.array_equal(new_sign, sign):
+            est = max(est, new)
+            break
+        est, sign = new, new_sign
+        z = solve_t(sign)
+        last, j = j, int(np.argmax(np.abs(z)))
+        if abs(z[last]) == abs(z[j]):
+            break
+    alt = solve((-1.0) ** np.arange(n) * (1.0 + np.arange(n) / (n - 1)))  # Higham's test vector
+    return max(est, 2.0 * float(np.abs(alt).sum()) / (3 * n))
+
+
+def stiffness_condition(K) -> tuple[float, np.ndarray, object]:
+    """(rcond, d, solve): the reciprocal 1-norm condition number of the scaled stiffness
+    S = D K D (D = diag ``d``, d_i = |K_ii|^(-1/2), 1 where K_ii = 0), estimated from S's LU
+    (dgetrf + dgecon; dgbtrf or SuperLU + :func:`_norm1_inverse`), d, and ``solve(r)`` ≈ S⁻¹ r
+    from the same LU (zero pivots replaced by ε · max pivot, so that a random r returns S's
+    near-null vector amplified; None if SuperLU met an exactly zero pivot). A real LU of its
+    own, once per structure: the solves themselves factor K as before (bit-identical results)."""
+    from rotordesign.linalg import entries
+
+    def regularised(pivots: np.ndarray) -> None:  # U's diagonal, its zero pivots replaced
+        pivots[pivots == 0] = np.finfo(float).eps * (float(np.abs(pivots).max()) or 1.0)
+
+    if K.shape[0] <= DENSE_LIMIT:  # dense: LAPACK's dgecon itself (fewer calls than below)
+        S = K.toarray() if sp.issparse(K) else np.array(K, dtype=float)
+        n = S.shape[0]
+        diag = np.abs(np.diagonal(S)).copy()
+        diag[diag == 0] = 1.0
+        d = 1.0 / np.sqrt(diag)
+        S *= d[:, None] * d[None, :]
+        anorm = float(np.abs(S).sum(axis=0).max(initial=0.0))
+        lu, piv, info = lapack.dgetrf(S, overwrite_a=True)
+        rcond = 0.0 if info > 0 or anorm == 0 else float(lapack.dgecon(lu, anorm)[0])
+        pivots = np.diagonal(lu).copy()  # (a view of a Fortran-ordered lu would be read-only)
+        regularised(pivots)
+        lu[np.arange(n), np.arange(n)] = pivots
+        return rcond, d, lambda r: lapack.dgetrs(lu, piv, r)[0]
+    rows, cols, data, (n, _) = entries(K)  # duplicates summed: each (i, j) once
+    on = rows == cols
+    diag = np.ones(n)
+    diag[rows[on]] = np.abs(data[on])
+    diag[diag == 0] = 1.0
+    d = 1.0 / np.sqrt(diag)
+    data = data * d[rows] * d[cols]
+    anorm = float(np.bincount(cols, np.abs(data), minlength=n).max(initial=0.0))
+    if anorm == 0:
+        return 0.0, d, lambda r: r
+    b = int(np.abs(rows - cols).max(initial=0))
+    if b <= BAND_LIMIT * n:
+        ab = np.zeros((3 * b + 1, n), order="F")
+        ab[2 * b + rows - cols, cols] = data
+        lu, piv, info = lapack.dgbtrf(ab, b, b, overwrite_ab=True)
+        regularised(lu[2 * b])
+        solve = lambda r, t=0: lapack.dgbtrs(lu, b, b, r, piv, trans=t)[0]  # noqa: E731
+    else:
+        try:
+            slu = spl.splu(sp.csc_matrix((data, (rows, cols)), shape=(n, n)), permc_spec="COLAMD")
+        except RuntimeError:  # an exactly zero pivot, and no near-null vector from SuperLU
+            return 0.0, d, None
+        info = 0
+        solve = lambda r, t=0: slu.solve(r, trans="T" if t else "N")  # noqa: E731
+    if info > 0:  # an exactly zero pivot
+        return 0.0, d, solve
+    inv = _norm1_inverse(solve, lambda r: solve(r, 1), n)
+    return (1.0 / (anorm * inv) if np.isfinite(inv) and inv > 0 else 0.0), d, solve
+
+
+def require_held(system: SecondOrderSystem, K=None) -> float:
+    """The scaled rcond of K (``system.K`` unless given, e.g. K(Ω) of tabulated bearings);
+    :class:`UnheldStructure` if it is below :data:`SINGULAR_RCOND`, naming the supports that
+    the near-null vector of K moves (read off one solve with a random right-hand side)."""
+    K = system.K if K is None else K
+    rcond, d, solve = stiffness_condition(K)
+    if rcond >= SINGULAR_RCOND:
+        return rcond
+    names: tuple[str, ...] = ()
+    sfd: set[str] = set()
+    if solve is not None:
+        r = np.random.default_rng(0).standard_normal(d.size)
+        with np.errstate(all="ignore"):
+            x = d * solve(r)  # K's near-null vector (inverse iteration, one step)
+        where: dict[str, np.ndarray] = {}
+        for e in system.linear:
+            where.setdefault(e.support or e.name, e.placement)
+        for e in system.nonlinear:
+            where.setdefault(e.support or e.name, e.placement)
+            if e.law.name == "sfd":
+                sfd.add(e.support or e.name)
+        motion = {s: float(np.linalg.norm(P.T @ x)) for s, P in where.items()}
+        top = max(motion.values(), default=0.0)
+        if np.isfinite(top) and top > 1e-6 * float(np.abs(x).max()):  # not a round-off motion
+            names = tuple(sorted((s for s in motion if motion[s] >= 0.1 * top),
+                                 key=lambda s: -motion[s]))  # fmt: skip
+    moved = f"; it moves support {', '.join(names)} most" if names else ""
+    who = " and ".join(names) or "the support(s) without stiffness"
+    film = " (an SFD carries no static load, with or without gravity)" if sfd & set(names) else ""
+    film = f", k_b > 0 [N/m]{film}"
+    raise UnheldStructure(
+        "the linear structure is not held: the static stiffness K is singular to working "
+        f"precision (reciprocal condition number {rcond:.2g} of the scaled K, below ε = "
+        f"{SINGULAR_RCOND:.2g}): a rigid-body motion that no linear support resists{moved}, so "
+        "the orbit's mean position (HB's 0th harmonic, solved with K) is undetermined; give "
+        f"{who} a centring spring{film}",
+        names,
+        rcond,
+    )
+
+
 class BandedLU:
     """zgbtrf's LU of one D_h (``lu``, ``piv``, half-bandwidth ``band``); callable as
     ``solve(rhs)`` like the dense and SuperLU solvers, so ``solver_h`` returns one kind of thing."""
@@ -153,9 +310,12 @@ class LinearStructure:
         if self.split is not None:  # F_1 / Ω^p in the plane basis: U Π f
             self._f_planes = self.split.into(self.f[:, None])[:, 0]
         self.f_static = None if exc.f_static is None else np.asarray(exc.f_static, dtype=float)
-        banded = self.band is not None
-        # D_0 = K: factor once
-        self._static = self._band_lu(0, 0.0) if banded else self.solver(self.K.astype(complex))
+        # D_0 = K: factored once, where first needed (static_solver), after the check that K is
+        # held (require_held). HB needs it at once (its 0th harmonic, its fast paths: attach); the
+        # linear unbalance response (h = 1 only) never does, and runs for an unheld rotor too.
+        self._system = system
+        self._static_lu: BandedLU | SplitBandedLU | object | None = None
+        self._rcond: float | None = None  # see check_held
         self._last: dict[int, tuple[float, object]] = {}
         self._static_terms = None  # (H_0, U_0, 0, 0): B is fixed for a HarmonicBalance
         self._placement: tuple | None = None  # see _placement_arrays; B is fixed, as above
@@ -165,6 +325,25 @@ class LinearStructure:
         self._transfers: dict[tuple[int, float], tuple[np.ndarray, np.ndarray]] = {}
         self._dense_batch: tuple | None = None  # see harmonics: B, h, right-hand sides, iC, iG
         self._fast_paths: list = []  # see attach
+
+    def check_held(self) -> float:
+        """The scaled reciprocal condition number of K (computed once); raises
+        :class:`UnheldStructure` if K is singular to working precision (see require_held)."""
+        if self._rcond is None:
+            K = self.K if self.dense else sp.csc_matrix(self._system.K, dtype=float)
+            self._rcond = require_held(self._system, K)
+        return self._rcond
+
+    def static_solver(self):
+        """Solver of D_0 = K, factored at the first call (after :meth:`check_held`)."""
+        if self._static_lu is None:
+            self.check_held()
+            banded = self.band is not None
+            K = self.K.astype(complex)
+            self._static_lu = self._band_lu(0, 0.0) if banded else self.solver(K)
+        return self._static_lu
+
+    _static = property(static_solver)  # the name it had when factored in __init__
 
     @property
     def path(self) -> str:
@@ -291,7 +470,7 @@ class LinearStructure:
         """Solver of D_h(Ω); the last factorisation per harmonic is kept, since recovery and
         design derivatives at an accepted point reuse the corrector's final one."""
         if h == 0:
-            return self._static
+            return self.static_solver()
         hit = self._last.get(h)
         if hit is not None and hit[0] == w:
             return hit[1]
@@ -344,7 +523,7 @@ class LinearStructure:
         """H_h, U_ext,h and (if ``derivative``) their Ω-derivatives; h = 0 is Ω-free: cached."""
         if h == 0:
             if self._static_terms is None:
-                Y = self._static_Y = self._static(
+                Y = self._static_Y = self.static_solver()(
                     np.column_stack([B.astype(complex), self.load(0, w)])
                 )
                 k = B.shape[1]
@@ -518,7 +697,10 @@ class LinearStructure:
     def attach(self, path) -> None:
         """Take in a fast operator path (:mod:`rotordesign.hb.fast_operators`) that records
         transfers of its own: :meth:`transfer` then answers from them too, and
-        :meth:`record_outputs` resets them (``path.forget()``)."""
+        :meth:`record_outputs` resets them (``path.forget()``). The paths serve harmonic balance,
+        whose 0th harmonic needs D_0 = K (RealOperators builds it in, never asking for
+        :meth:`static_solver`): K is checked here (:class:`UnheldStructure` if it is singular)."""
+        self.check_held()
         self._fast_paths.append(path)
 
     def recover(self, h: int, w: float, B: np.ndarray, Fnl_h: np.ndarray, P: np.ndarray):

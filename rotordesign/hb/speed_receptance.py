@@ -13,6 +13,8 @@ of the tables' interpolants. :class:`SpeedDependentStructure` has the interface 
 ``DENSE_LIMIT`` DOFs). It is general: no plane split (a table's coefficients need not keep the
 two planes alike) and none of the banded fast path's precomputed band storage — the isotropic
 constant-coefficient structures keep that path untouched (:func:`linear_structure` chooses).
+Each new factorisation of D_0 = K(Ω) is checked first (:func:`~rotordesign.hb.receptance.
+require_held`): a K(Ω) singular to working precision leaves HB's 0th harmonic undetermined.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spl
 
-from rotordesign.hb.receptance import DENSE_LIMIT, LinearStructure
+from rotordesign.hb.receptance import DENSE_LIMIT, LinearStructure, require_held
 from rotordesign.system import SecondOrderSystem
 from rotordesign.units import RPM
 
@@ -74,6 +76,8 @@ class SpeedDependentStructure:
         hit = self._last.get(h)
         if hit is not None and hit[0] == w:
             return hit[1]
+        if h == 0:  # D_0 = K(Ω): held at this speed? (UnheldStructure otherwise)
+            require_held(self.system, self.system.stiffness(w))
         D = self.dyn(h, w)
         if self.dense:
             Dd = D.toarray()

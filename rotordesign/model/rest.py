@@ -17,6 +17,12 @@ nonsense), and both are the designer's input, not a solver's failure:
   centre (ε at rest ≥ 1) the film law is invalid before the rotor turns. (``centred`` and
   ``{eccentricity: ε0 < 1}`` place the housing so that this cannot happen.)
 
+Harmonic balance needs the rotor held even without a load: its 0th harmonic (the orbit's mean
+position) is K⁻¹ times the mean force, so an SFD with ``k_b: 0`` beside a single stiff bearing
+(a free pivot: the film has no static stiffness) leaves it undetermined.
+:func:`check_held_statically` says so for the analyses that need it (their ``check`` hooks: hb,
+fold_map, optimise, api684); modal, Campbell, unbalance and time analyses of such a rotor run.
+
 ε at rest is computed here once, from the static equilibrium of
 :mod:`rotordesign.statics` and the film law's own ε (``SecondOrderSystem.measures``), for
 ``rotordesign check`` (which prints it), ``modal --linearise`` and studies (which report a
@@ -58,41 +64,69 @@ def has_static_load(model: RotorModel) -> bool:
 def check_held(model: RotorModel) -> None:
     """InputError at ``supports`` if the model carries a static load its supports cannot hold
     (the rigid-body stiffness of the supports and seals at rest is singular)."""
-    if not has_static_load(model):
+    if not has_static_load(model) or supports_hold(model):
         return
+    load = "gravity" if model.gravity is not None and model.gravity.g > 0 else "static_loads"
+    raise RestError(
+        model.source or model.name,
+        "supports",
+        f"the rotor is not held against its {load}: {_why_not_held(model)}; give k_b > 0 at two "
+        "supports at least (k_b is the support's stiffness [N/m]; an SFD carries no static load)",
+    )
+
+
+def check_held_statically(model: RotorModel, analysis: str) -> None:
+    """InputError at ``supports.<name>`` (the support without stiffness, if one) or ``supports``
+    if the supports leave a rigid-body motion free, whatever the load: for the analyses that
+    solve with the static stiffness K (harmonic balance: its 0th harmonic, the orbit's mean
+    position, is K⁻¹ times the mean force). A rotor on one stiff bearing and an SFD with
+    k_b = 0 pivots freely about the bearing: the film has no static stiffness. Modal, Campbell
+    and the linear unbalance response do not need K⁻¹ and still accept such a rotor."""
+    if supports_hold(model):
+        return
+    free = [s.name for s in model.supports if not np.any(s.matrices()[0][0] != 0)]
+    film = [n for n in free if model.support(n).sfd is not None]
+    path = join("supports", free[0]) if len(free) == 1 else "supports"
+    who = " and ".join(free) if free else "the supports"
+    fix = f"give {who} a centring spring (k_b > 0 [N/m]"
+    fix += "; an SFD carries no static load, with or without gravity)" if film else ")"
+    raise RestError(
+        model.source or model.name,
+        path,
+        f"{analysis} needs the rotor held by its linear supports, but {_why_not_held(model)}: "
+        "the static stiffness K is singular and the orbit's mean position (HB's 0th harmonic) "
+        f"is undetermined; {fix}",
+    )
+
+
+def supports_hold(model: RotorModel) -> bool:
+    """Whether the supports' and seals' stiffness at rest holds the rotor against every
+    rigid-body motion (translation and tilt in v and in w; module docstring)."""
     items = model.supports + model.seals
     ks = [item.matrices()[0][0] for item in items]  # the coefficients at rest (a table's 1st)
     if all(k[0, 1] == 0 and k[1, 0] == 0 and k[0, 0] >= 0 and k[1, 1] >= 0 for k in ks):
         # diagonal, non-negative: held iff stiffness at two axial positions in v and in w
         # (exact, whatever the contrast: 2e4 N/m beside a 1e14 N/m pin still holds the rotor)
-        held = all(
+        return all(
             len({item.position for item, k in zip(items, ks, strict=True) if k[j, j] > 0}) >= 2
             for j in (0, 1)
         )
-    else:  # cross-coupled or negative coefficients: the rank of the rigid-body stiffness
-        K = np.zeros((4, 4))  # rigid motions (v, θ_v, w, θ_w): v = a + b x in each plane
-        for item, k in zip(items, ks, strict=True):
-            T = np.array([[1.0, item.position, 0.0, 0.0], [0.0, 0.0, 1.0, item.position]])
-            K += T.T @ k @ T
-        scale = max(float(np.abs(K).max()), 1e-300)
-        held = bool(np.linalg.svd(K / scale, compute_uv=False).min() > 1e-14)
-    if held:
-        return
+    K = np.zeros((4, 4))  # cross-coupled or negative: the rank of the rigid-body stiffness
+    for item, k in zip(items, ks, strict=True):  # rigid motions (v, θ_v, w, θ_w): v = a + b x
+        T = np.array([[1.0, item.position, 0.0, 0.0], [0.0, 0.0, 1.0, item.position]])
+        K += T.T @ k @ T
+    scale = max(float(np.abs(K).max()), 1e-300)
+    return bool(np.linalg.svd(K / scale, compute_uv=False).min() > 1e-14)
+
+
+def _why_not_held(model: RotorModel) -> str:
     stiff = [s.name for s in model.supports if np.any(s.matrices()[0][0] != 0)]
     if not stiff:
-        why = "no support has stiffness (every k_b is 0)"
-    elif len({model.support(n).position for n in stiff}) == 1:
+        return "no support has stiffness (every k_b is 0)"
+    if len({model.support(n).position for n in stiff}) == 1:
         who = stiff[0] + " has" if len(stiff) == 1 else " and ".join(stiff) + " have"
-        why = f"only {who} stiffness, at one axial position (a pivot)"
-    else:
-        why = "the support stiffness leaves a rigid-body motion free"
-    load = "gravity" if model.gravity is not None and model.gravity.g > 0 else "static_loads"
-    raise RestError(
-        model.source or model.name,
-        "supports",
-        f"the rotor is not held against its {load}: {why}; give k_b > 0 at two supports "
-        "at least (k_b is the support's stiffness [N/m]; an SFD carries no static load)",
-    )
+        return f"only {who} stiffness, at one axial position (a pivot)"
+    return "the support stiffness leaves a rigid-body motion free"
 
 
 def rest_states(model: RotorModel, rotor=None) -> list[RestState]:

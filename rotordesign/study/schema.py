@@ -293,6 +293,9 @@ def _check_against_model(module: ModuleType, options: Any, model: RotorModel, fi
         return
     try:
         module.check(options, model)
+    except RestError as e:  # the model's numbers together (e.g. not held): a grid case says which
+        tail = f" (grid case {case_id})" if case_id else ""
+        raise InputError(e.file, e.path, e.reason + tail) from None
     except ValueError as e:
         err = value_error(module.Options, e, file, "analysis")
         tail = f" (grid case {case_id})" if case_id else ""
