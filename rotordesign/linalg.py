@@ -65,3 +65,34 @@ def sparse_banded_matvec(A) -> Callable[[np.ndarray], np.ndarray]:
     a = np.zeros((2 * b + 1, n), order="F")  # dgbmv: a[b + i − j, j] = A[i, j]
     a[b + rows - cols, cols] = data
     return lambda x: blas.dgbmv(m, n, b, b, 1.0, a, x)
+
+
+def norm1_inverse(solve, solve_t, n: int) -> float:
+    """‖A⁻¹‖₁ estimated from solves with A and Aᵀ: Hager's method with Higham's refinements,
+    LAPACK's xLACN2 (which xGECON and xGBCON call); a lower bound, exact more often than not."""
+    x = np.full(n, 1.0 / n)
+    y = solve(x)
+    est = float(np.abs(y).sum())
+    if n == 1 or not np.isfinite(est):
+        return est if np.isfinite(est) else np.inf
+    sign = np.where(y >= 0, 1.0, -1.0)
+    z = solve_t(sign)
+    j = int(np.argmax(np.abs(z)))
+    for _ in range(4):
+        x = np.zeros(n)
+        x[j] = 1.0
+        y = solve(x)
+        new = float(np.abs(y).sum())
+        if not np.isfinite(new):
+            return np.inf
+        new_sign = np.where(y >= 0, 1.0, -1.0)
+        if new <= est or np.array_equal(new_sign, sign):
+            est = max(est, new)
+            break
+        est, sign = new, new_sign
+        z = solve_t(sign)
+        last, j = j, int(np.argmax(np.abs(z)))
+        if abs(z[last]) == abs(z[j]):
+            break
+    alt = solve((-1.0) ** np.arange(n) * (1.0 + np.arange(n) / (n - 1)))  # Higham's test vector
+    return max(est, 2.0 * float(np.abs(alt).sum()) / (3 * n))

@@ -46,7 +46,7 @@ import scipy.sparse.linalg as spl
 from scipy.linalg import blas, lapack
 
 from rotordesign.hb.planes import PlaneSplit, split_entries
-from rotordesign.linalg import banded_lu
+from rotordesign.linalg import banded_lu, norm1_inverse
 from rotordesign.system import SecondOrderSystem
 from rotordesign.units import RPM
 
@@ -88,44 +88,14 @@ class UnheldStructure(Exception):
         self.supports, self.rcond = supports, rcond
 
 
-def _norm1_inverse(solve, solve_t, n: int) -> float:
-    """‖A⁻¹‖₁ estimated from solves with A and Aᵀ: Hager's method with Higham's refinements,
-    LAPACK's xLACN2 (which xGECON and xGBCON call); a lower bound, exact more often than not."""
-    x = np.full(n, 1.0 / n)
-    y = solve(x)
-    est = float(np.abs(y).sum())
-    if n == 1 or not np.isfinite(est):
-        return est if np.isfinite(est) else np.inf
-    sign = np.where(y >= 0, 1.0, -1.0)
-    z = solve_t(sign)
-    j = int(np.argmax(np.abs(z)))
-    for _ in range(4):
-        x = np.zeros(n)
-        x[j] = 1.0
-        y = solve(x)
-        new = float(np.abs(y).sum())
-        if not np.isfinite(new):
-            return np.inf
-        new_sign = np.where(y >= 0, 1.0, -1.0)
-        if new <= est or np.array_equal(new_sign, sign):
-            est = max(est, new)
-            break
-        est, sign = new, new_sign
-        z = solve_t(sign)
-        last, j = j, int(np.argmax(np.abs(z)))
-        if abs(z[last]) == abs(z[j]):
-            break
-    alt = solve((-1.0) ** np.arange(n) * (1.0 + np.arange(n) / (n - 1)))  # Higham's test vector
-    return max(est, 2.0 * float(np.abs(alt).sum()) / (3 * n))
-
-
 def stiffness_condition(K) -> tuple[float, np.ndarray, object]:
     """(rcond, d, solve): the reciprocal 1-norm condition number of the scaled stiffness
     S = D K D (D = diag ``d``, d_i = |K_ii|^(-1/2), 1 where K_ii = 0), estimated from S's LU
-    (dgetrf + dgecon; dgbtrf or SuperLU + :func:`_norm1_inverse`), d, and ``solve(r)`` ≈ S⁻¹ r
-    from the same LU (zero pivots replaced by ε · max pivot, so that a random r returns S's
-    near-null vector amplified; None if SuperLU met an exactly zero pivot). A real LU of its
-    own, once per structure: the solves themselves factor K as before (bit-identical results)."""
+    (dgetrf + dgecon; dgbtrf or SuperLU + :func:`~rotordesign.linalg.norm1_inverse`), d, and
+    ``solve(r)`` ≈ S⁻¹ r from the same LU (zero pivots replaced by ε · max pivot, so that a
+    random r returns S's near-null vector amplified; None if SuperLU met an exactly zero pivot).
+    A real LU of its own, once per structure: the solves themselves factor K as before
+    (bit-identical results)."""
     from rotordesign.linalg import entries
 
     def regularised(pivots: np.ndarray) -> None:  # U's diagonal, its zero pivots replaced
@@ -171,7 +141,7 @@ def stiffness_condition(K) -> tuple[float, np.ndarray, object]:
         solve = lambda r, t=0: slu.solve(r, trans="T" if t else "N")  # noqa: E731
     if info > 0:  # an exactly zero pivot
         return 0.0, d, solve
-    inv = _norm1_inverse(solve, lambda r: solve(r, 1), n)
+    inv = norm1_inverse(solve, lambda r: solve(r, 1), n)
     return (1.0 / (anorm * inv) if np.isfinite(inv) and inv > 0 else 0.0), d, solve
 
 
