@@ -39,12 +39,122 @@ def dense_modes(M, D, K, sigma: float = -1.0) -> tuple[np.ndarray, np.ndarray]:
     return sigma + 1.0 / nu[ok], Y[:n, ok]
 
 
-def shift_invert(M, D, K, sigma: complex) -> spla.LinearOperator:
-    """The operator x ↦ (A − σB)⁻¹ B x; its eigenvalues ν give λ = σ + 1/ν."""
+class NumericallySingular(RuntimeError):
+    """P(σ) is singular to working precision (an LU pivot below n ε times the largest)."""
+
+
+def numerically_singular(lu) -> bool:
+    """Whether a SuperLU factorisation's matrix is singular to working precision: its smallest
+    pivot |U_ii| is at most n ε max |U_jj|, below the LU's own backward error (n ε ‖P‖).
+
+    This is how a positive semi-definite K shows itself (a free rotor, or one held at one
+    bearing only: the rigid-body motions the supports leave free). Assembled in floating point,
+    such a K is singular only to rounding (K z ≈ ε ‖K‖ for its rigid motion z), so SuperLU
+    factors it without complaint — pivots ≈ 1e-18 ‖K‖ — and its solves are noise along z.
+    """
+    d = np.abs(lu.U.diagonal())
+    return bool(d.size) and float(d.min()) <= d.size * np.finfo(float).eps * float(d.max())
+
+
+def rigid_shift(M, K) -> float:
+    """Shift [rad/s] for ARPACK when K is singular (rigid-body modes at λ ≈ 0).
+
+    The rigid eigenvalues of the stored matrices are known only to ≈ √(ε ‖K‖ / ‖M‖) (the
+    rounding of K along the rigid motion; measured 1.8e-3 rad/s where this gives 1.3e-3 for a
+    rotor held at one bearing). The shift is 100 times that: outside that noise, far below
+    any flexible mode it is used for (0.13 rad/s there, 472 rad/s the first flexible mode).
+    Real and positive: P(σ) = K + σD + σ²M then has Re xᴴP(σ)x ≥ σ² xᴴMx > 0 for a passive
+    rotor (K, C positive semi-definite, G skew), so it is never singular.
+    """
+    scale = lambda A: float(abs(sp.csc_matrix(A)).max())  # noqa: E731
+    return 100.0 * float(np.sqrt(np.finfo(float).eps * scale(K) / scale(M)))
+
+
+def rigid_modes(lam: np.ndarray, phi: np.ndarray, M, K) -> np.ndarray:
+    """Mask of the eigenpairs that are rigid-body modes: |λ| ≤ ``RIGID``, or — the test for a
+    K singular only to rounding — both |φᴴKφ| and |λ|² |φᴴMφ| at most n ε ‖K‖ ‖φ‖² (entrywise
+    max ‖K‖, the bound of the singularity test :func:`numerically_singular`): φ is a motion K
+    does not resist, and λ is zero to that precision.
+
+    Measured on a rotor held at one bearing (132 DOFs): its rigid λ at 5e-4…2e-3 rad/s, the
+    bound on λ 0.10 rad/s, the first flexible mode 472 rad/s. The first test keeps a weak
+    support's slow gyroscopic precession (k_b = 1 N/m: λ ≈ 4e-3 rad/s at 300 rad/s, φᴴKφ
+    2.5 times the bound) a mode; the second keeps a spinning free rotor's nutation (a rigid
+    motion, λ ≈ iΩ J_p/J) one once it is above the bound (≈ 40 rpm there)."""
+    n = M.shape[0]
+    M, K = sp.csc_matrix(M), sp.csc_matrix(K)
+    k_max = float(np.abs(K.data).max(initial=0.0))
+    norm2 = np.einsum("ij,ij->j", phi.conj(), phi).real
+    floor = n * np.finfo(float).eps * k_max * norm2
+    mass = np.abs(np.einsum("ij,ij->j", phi.conj(), M @ phi))
+    out = (np.abs(lam) <= RIGID) | (np.abs(lam) ** 2 * mass <= floor)
+    low = np.flatnonzero(out)  # φᴴKφ only where λ passed: none on a held rotor
+    if low.size:
+        stiff = np.abs(np.einsum("ij,ij->j", phi[:, low].conj(), K @ phi[:, low]))
+        out[low] = (np.abs(lam[low]) <= RIGID) | (stiff <= floor[low])
+    return out
+
+
+def backward_errors(M, D, K, lam: np.ndarray, phi: np.ndarray) -> np.ndarray:
+    """‖P(λ)φ‖₁ / ((‖K‖₁ + |λ| ‖D‖₁ + |λ|² ‖M‖₁) ‖φ‖₁) of each eigenpair (column of φ)."""
+    M, D, K = (sp.csc_matrix(A) for A in (M, D, K))
+    nK, nD, nM = (spla.norm(A, 1) for A in (K, D, M))
+    r = K @ phi + (D @ phi) * lam + (M @ phi) * lam**2
+    a = np.abs(lam)
+    return np.abs(r).sum(0) / ((nK + a * nD + a**2 * nM) * np.abs(phi).sum(0))
+
+
+def refine_modes(M, D, K, lam: np.ndarray, phi: np.ndarray, rigid: np.ndarray, steps: int = 3):
+    """The non-rigid eigenpairs refined by inverse subspace iteration on the quadratic problem.
+
+    Shift-invert about a shift this close to the rigid eigenvalues leaves the others with
+    errors of 1e-4…1e-8 relative (measured: shift 0.13 … 100 rad/s; the operator is far from
+    normal). Each cluster of eigenvalues within 1e-3 relative (one mode, or the pair of an
+    isotropic rotor at rest, degenerate) is refined together: ``steps`` of V ← P(μ)⁻¹P'(μ)V
+    about their mean μ (one complex LU), then the quadratic problem projected on V (a
+    Rayleigh–Ritz step: a degenerate pair comes out as such, with two independent shapes).
+    A refined pair replaces the shift-invert one only if its backward error
+    (:func:`backward_errors`) is no larger.
+    """
+    M, D, K = (sp.csc_matrix(A, dtype=float) for A in (M, D, K))
+    lam, phi = lam.copy(), phi.copy()
+    left = [int(j) for j in np.flatnonzero(~rigid)]
+    while left:
+        j = left[0]
+        cl = [i for i in left if abs(lam[i] - lam[j]) <= 1e-3 * abs(lam[j])]
+        left = [i for i in left if i not in cl]
+        mu = complex(np.mean(lam[cl]))
+        try:
+            lu = spla.splu((K + mu * D + mu**2 * M).tocsc())
+        except RuntimeError:  # μ an eigenvalue to machine precision: nothing to refine
+            continue
+        V = phi[:, cl]
+        for _ in range(steps):
+            V, _ = la.qr(lu.solve(np.asarray(D @ V + 2 * mu * (M @ V))), mode="economic")
+        m = len(cl)
+        Mk, Dk, Kk = (V.conj().T @ (A @ V) for A in (M, D, K))
+        Z, eye = np.zeros((m, m)), np.eye(m)
+        nu, Y = la.eig(np.block([[Z, eye], [-Kk, -Dk]]), np.block([[eye, Z], [Z, Mk]]))
+        near = np.argsort(np.abs(nu - mu))[:m]
+        new_lam, new_phi = nu[near], V @ Y[:m, near]
+        old = backward_errors(M, D, K, lam[cl], phi[:, cl])
+        new = backward_errors(M, D, K, new_lam, new_phi)
+        if np.all(np.isfinite(new)) and new.max() <= old.max():
+            order = [int(np.argmin(np.abs(new_lam - x))) for x in lam[cl]]
+            if len(set(order)) == m:  # each old pair has its own refined one
+                lam[cl], phi[:, cl] = new_lam[order], new_phi[:, order]
+    return lam, phi
+
+
+def shift_invert(M, D, K, sigma: complex, check: bool = False) -> spla.LinearOperator:
+    """The operator x ↦ (A − σB)⁻¹ B x; its eigenvalues ν give λ = σ + 1/ν. ``check``: raise
+    :class:`NumericallySingular` if P(σ) is singular to working precision."""
     n = M.shape[0]
     M, D, K = (sp.csc_matrix(A) for A in (M, D, K))
     P = (K + sigma * D + sigma**2 * M).tocsc()
     lu = spla.splu(P)
+    if check and numerically_singular(lu):
+        raise NumericallySingular("P(σ) singular to working precision")
     DsM = (D + sigma * M).tocsr()
     Mr = M.tocsr()
 
@@ -64,13 +174,29 @@ def start_vector(size: int) -> np.ndarray:
     return np.random.default_rng(20240613).standard_normal(size)
 
 
-def sparse_modes(M, D, K, n_pairs: int, sigma: complex = 0.0) -> tuple[np.ndarray, np.ndarray]:
-    """The ≈ 2·n_pairs eigenvalues nearest σ and their φ (n, k); dense if ARPACK fails."""
+def sparse_modes(
+    M, D, K, n_pairs: int, sigma: complex = 0.0, info: dict | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """The ≈ 2·n_pairs eigenvalues nearest σ and their φ (n, k); dense if ARPACK fails.
+
+    About σ = 0 with K singular to working precision (rigid-body modes), ARPACK runs about
+    :func:`rigid_shift` instead and the flexible eigenpairs are refined
+    (:func:`refine_modes`); the rigid ones come out at ≈ 0 (see :func:`rigid_modes`).
+    ``info`` (a dict), if given, gets ``"singular"``: whether P(σ) was singular (exactly or
+    to working precision)."""
     n = M.shape[0]
     k = min(2 * n_pairs, 2 * n - 2)
+    rigid = False
+    info = {} if info is None else info
+    info["singular"] = False
     try:
+        op = shift_invert(M, D, K, sigma, check=sigma == 0)
+    except NumericallySingular:  # K singular to rounding only: SuperLU factors it, uselessly
+        rigid, sigma = True, rigid_shift(M, K)
+        info["singular"] = True
         op = shift_invert(M, D, K, sigma)
-    except RuntimeError:  # P(σ) singular, e.g. K of a free rotor at σ = 0
+    except RuntimeError:  # P(σ) exactly singular, e.g. K of a free rotor at σ = 0
+        info["singular"] = True
         return dense_modes(M, D, K)
     v0 = start_vector(2 * n)
     # ARPACK now and then stalls on conjugate pairs at one subspace size and not at another;
@@ -78,9 +204,12 @@ def sparse_modes(M, D, K, n_pairs: int, sigma: complex = 0.0) -> tuple[np.ndarra
     for ncv in (max(2 * k + 1, 20), 3 * k + 20):
         try:
             nu, Y = spla.eigs(op, k=k, which="LM", ncv=min(2 * n, ncv), v0=v0)
-            return sigma + 1.0 / nu, Y[:n]
         except spla.ArpackError:
             continue
+        lam, phi = sigma + 1.0 / nu, Y[:n]
+        if rigid:
+            lam, phi = refine_modes(M, D, K, lam, phi, rigid_modes(lam, phi, M, K))
+        return lam, phi
     return dense_modes(M, D, K)
 
 

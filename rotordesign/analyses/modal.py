@@ -134,10 +134,18 @@ def typical_length(rotor: Rotor) -> float:
 
 
 def modes_from_eigen(
-    lam: np.ndarray, phi: np.ndarray, speed: float, n_modes: int, ell: float
+    lam: np.ndarray,
+    phi: np.ndarray,
+    speed: float,
+    n_modes: int,
+    ell: float,
+    rigid: np.ndarray | None = None,
 ) -> list[Mode]:
-    """Positive-frequency eigenpairs -> Modes, lowest first, degenerate pairs split by whirl."""
-    keep = (lam.imag > 1e-9 * max(np.abs(lam).max(initial=0.0), 1.0)) & (abs(lam) > eigen.RIGID)
+    """Positive-frequency eigenpairs -> Modes, lowest first, degenerate pairs split by whirl.
+    ``rigid``: mask of the rigid-body pairs, left out (default |λ| ≤ ``eigen.RIGID``)."""
+    if rigid is None:
+        rigid = abs(lam) <= eigen.RIGID
+    keep = (lam.imag > 1e-9 * max(np.abs(lam).max(initial=0.0), 1.0)) & ~rigid
     lam, phi = lam[keep], phi[:, keep]
     # the lowest by |λ| (as the sparse solver finds them): this drops the overdamped high
     # modes of Rayleigh damping, whose tiny gyroscopic Im λ would otherwise sort first
@@ -175,9 +183,12 @@ def natural_frequencies(
     """The lowest ``n_modes`` modes at spin speed ``speed`` [rad/s], lowest frequency first.
 
     ``method``: "dense" (LAPACK on the 2n first-order form), "sparse" (ARPACK shift-invert about
-    λ = 0; needs a non-singular K, i.e. a supported rotor) or "auto" (sparse for large rotors
-    with supports). ``constrained``: global DOF indices held at zero (e.g. pinned ends in tests);
-    the returned shapes are zero there. Rigid-body (zero-frequency) modes are left out.
+    λ = 0; about a small positive shift, the flexible modes then refined, where K is singular:
+    :func:`eigen.sparse_modes`) or "auto" (sparse for large rotors). ``constrained``: global
+    DOF indices held at zero (e.g. pinned ends in tests); the returned shapes are zero there.
+    Rigid-body (zero-frequency) modes are left out: those of a K singular only to rounding too
+    (a rotor held at one bearing; :func:`eigen.rigid_modes`, counted by
+    :func:`rigid_body_count`).
     ``system``: the linear system to solve (default :func:`modal_system` of the rotor; pass
     ``modal_system(rotor, linearise=True)`` to include the SFDs linearised).
     """
@@ -197,31 +208,66 @@ def natural_frequencies(
         # converge as at any speed (100 applications); the degenerate pairs are split into
         # forward/backward whirl afterwards
         groups = [free[free % 4 % 2 == 0], free[free % 4 % 2 == 1]]
-    lams, phis = [], []
+    lams, phis, rigid = [], [], []
     for idx in groups:
         M_, D_, K_ = (sp.csc_matrix(A)[idx][:, idx] for A in (M, D, K))
         if method == "sparse" or (method == "auto" and len(idx) > eigen.DENSE_LIMIT):
             pairs = n_modes + 2 if len(groups) == 1 else n_modes // 2 + 3
-            lam, phi = eigen.sparse_modes(M_, D_, K_, n_pairs=pairs)
+            info: dict = {}
+            lam, phi = eigen.sparse_modes(M_, D_, K_, n_pairs=pairs, info=info)
+            singular = info["singular"]
         else:
             lam, phi = eigen.dense_modes(M_, D_, K_)
+            singular = _singular(K_)
+            if singular:  # rigid-body modes: the flexible ones refined, as ARPACK's are
+                lam, phi = eigen.refine_modes(M_, D_, K_, lam, phi,
+                                              eigen.rigid_modes(lam, phi, M_, K_))  # fmt: skip
         full = np.zeros((rotor.n_dof, phi.shape[1]), dtype=complex)
         full[idx] = phi
         lams.append(lam)
         phis.append(full)
+        # a held rotor (K regular) has no rigid-body mode: the |λ| ≤ RIGID test as before
+        rigid.append(eigen.rigid_modes(lam, phi, M_, K_) if singular
+                     else np.abs(lam) <= eigen.RIGID)  # fmt: skip
     ell = typical_length(rotor)
-    return modes_from_eigen(np.concatenate(lams), np.hstack(phis), speed, n_modes, ell)
+    lam, phi = np.concatenate(lams), np.hstack(phis)
+    return modes_from_eigen(lam, phi, speed, n_modes, ell, np.concatenate(rigid))
 
 
-def _singular(K, free: np.ndarray) -> bool:
-    """Whether K on the free DOFs is singular (a free rotor: ARPACK about λ = 0 cannot run)."""
+def _singular(K, free: np.ndarray | None = None) -> bool:
+    """Whether K (on the free DOFs) is singular, exactly or to working precision
+    (:func:`eigen.numerically_singular`): a free rotor, or one held at one bearing only."""
     import scipy.sparse.linalg as spla
 
+    K = sp.csc_matrix(K)
+    if free is not None:
+        K = K[free][:, free]
     try:
-        spla.splu(sp.csc_matrix(K)[free][:, free])
+        return eigen.numerically_singular(spla.splu(K.tocsc()))
     except RuntimeError:
         return True
-    return False
+
+
+def rigid_body_count(rotor_or_system: Rotor | SecondOrderSystem, speed: float = 0.0) -> int:
+    """How many rigid-body motions the linear supports leave free (K's nullity to working
+    precision): 0 for a held rotor, 1 per bending plane for a rotor held at one bearing only,
+    2 per plane for a free-free one. They are the λ ≈ 0 modes that :func:`natural_frequencies`
+    leaves out. Counted as K's LU pivots at most n ε times the largest
+    (:func:`eigen.numerically_singular`), or, for an exactly singular K (no LU), as its
+    symmetric part's eigenvalues of at most n ε ‖K‖."""
+    import scipy.sparse.linalg as spla
+
+    system = (
+        modal_system(rotor_or_system) if isinstance(rotor_or_system, Rotor) else rotor_or_system
+    )
+    K = sp.csc_matrix(system.stiffness(speed))
+    n, eps = K.shape[0], np.finfo(float).eps
+    try:
+        d = np.abs(spla.splu(K).U.diagonal())
+        return int(np.count_nonzero(d <= n * eps * d.max()))
+    except RuntimeError:  # exactly singular
+        w = la.eigvalsh(0.5 * (K + K.T).toarray())
+        return int(np.count_nonzero(np.abs(w) <= n * eps * np.abs(w).max()))
 
 
 def planes_decoupled(M, C, K) -> bool:
@@ -261,14 +307,19 @@ def _synchronous(M, G, K, max_speed: float) -> tuple[np.ndarray, np.ndarray]:
         got = _synchronous_sparse(M, G, K, max_speed)
         if got is not None:
             return got
-    B = (M - 1j * G).toarray()
+    singular = _singular(K)  # Cholesky of a K singular to rounding may pass: its μ are noise
+    B, Md = (M - 1j * G).toarray(), M.toarray()
     K = K.toarray()
     try:
+        if singular:
+            raise la.LinAlgError("K singular")
         mu, phi = la.eigh(B, K, subset_by_value=(1.0 / max_speed**2, np.inf), driver="gvx")
         speeds = 1.0 / np.sqrt(mu)
     except la.LinAlgError:  # K singular (free rotor): general solver, keep the finite roots
         w2, phi = la.eig(K, B)
         ok = np.isfinite(w2) & (np.abs(w2.imag) <= 1e-8 * np.abs(w2)) & (w2.real > 0)
+        # a rigid-body root (Ω ≈ 0, φ a rigid motion) is no critical speed
+        ok[ok] = ~eigen.rigid_modes(np.sqrt(w2[ok].real), phi[:, ok], Md, K)
         speeds, phi = np.sqrt(w2[ok].real), phi[:, ok]
         ok = speeds <= max_speed
         speeds, phi = speeds[ok], phi[:, ok]
@@ -330,6 +381,8 @@ def _synchronous_sparse(M, G, K, max_speed: float):
     try:
         lu = spla.splu(sp.csc_matrix(K), permc_spec="NATURAL")
     except RuntimeError:  # singular K (a free rotor)
+        return None
+    if eigen.numerically_singular(lu):  # singular to rounding (held at one bearing)
         return None
 
     def solve(x):  # the real LU of K on a complex vector
@@ -533,7 +586,10 @@ def campbell(
     tracker = None  # branches followed by Newton from speed to speed (analyses/tracking.py)
     # Speed tables (bearings, seals) are where overdamped pairs turn oscillatory along the
     # range: only a fresh solve at every speed sees a mode emerge, so no tracking there.
-    if method != "dense" and rotor.n_dof > eigen.DENSE_LIMIT and not system.speed_dependent:
+    # Nor where K is singular (rigid-body modes): a spinning rotor's rigid motion has a
+    # nutation branch that emerges from 0 Hz at rest, which only a fresh solve sees.
+    if (method != "dense" and rotor.n_dof > eigen.DENSE_LIMIT and not system.speed_dependent
+            and not _singular(system.K)):  # fmt: skip
         pencil = eigen.Pencil(system.M, system.C, system.G, system.K, system.speed_dependent)
         tracker = Tracker(pencil, system)
     ell = typical_length(rotor)
