@@ -103,11 +103,13 @@ def test_pinned_free_beam_pivots_about_its_one_support(n_el):
     assert max(abs(m.damping_ratio) for m in modes) < 1e-12
 
 
-def test_user_rotor_on_one_bearing_against_the_dense_first_order_solve(user_rotor):
+@pytest.mark.parametrize("damping", ["", "damping: {modal: {zeta: 0.01}}\n"])
+def test_user_rotor_on_one_bearing_against_the_dense_first_order_solve(user_rotor, damping):
     """Reference: QZ of the 2n first-order pencil A x = λ B x of the rotor's own matrices (at
     rest and at 300 rad/s). QZ is accurate to ≈ 4e-6 here (ω_max²/ω₁² ≈ 1e10); the modes also
-    satisfy their own quadratic problem to a backward error of rounding."""
-    model = load_model(user_rotor())
+    satisfy their own quadratic problem to a backward error of rounding (the degenerate pairs
+    at rest too: before their refinement was kept apart, 7e-10 and 1e-8 with modal ζ)."""
+    model = load_model(user_rotor(damping))
     rotor = assemble(model)
     system = modal.modal_system(rotor)
     assert modal._singular(system.K) and modal.rigid_body_count(system) == 2
@@ -126,10 +128,11 @@ def test_user_rotor_on_one_bearing_against_the_dense_first_order_solve(user_roto
         np.testing.assert_allclose(lam, nearest, rtol=2e-5)
         assert len(set(nearest)) == len(lam) - (6 if speed == 0.0 else 0)  # pairs at rest
         assert np.all(backward_errors(system, speed, modes) < 1e-13)  # measured ≤ 4.5e-15
-        # passive rotor: no ζ < 0 artefact (before: −0.84 at rest); the undamped nutation at
-        # 300 rad/s (brgA's damper sits at its pivot) comes out at ζ = ±4e-10, rounding
-        assert min(m.damping_ratio for m in modes) > -1e-8
-        if speed == 0.0:  # the user's beam model: pivot, then 75.13 and 298.3 Hz
+        # passive rotor: no ζ < 0 artefact (before: −0.84 at rest), not even at rounding level
+        # on the nearly undamped nutation at 300 rad/s (brgA's damper sits at its pivot: ζ is
+        # ≈ 1e-10, ±4e-10 before the structure-preserving projection of eigen.refine_modes)
+        assert min(m.damping_ratio for m in modes) >= 0
+        if speed == 0.0 and not damping:  # the user's beam model: pivot, 75.13, 298.3 Hz
             np.testing.assert_allclose([m.hz for m in modes[:4]], [75.134] * 2 + [298.348] * 2,
                                        rtol=2e-5)  # fmt: skip
             assert {m.whirl for m in modes[:2]} == {"forward", "backward"}
@@ -202,7 +205,7 @@ def test_campbell_of_the_pivoting_rotor(user_rotor):
     camp = modal.campbell(rotor, speeds, n_modes=8)
     rest = modal.natural_frequencies(rotor, 0.0, 8)
     np.testing.assert_allclose(camp.hz[0, :8], [m.hz for m in rest], rtol=1e-10)  # 12 solved
-    assert np.nanmin(camp.hz) > 0.1 and np.nanmin(camp.damping_ratio) > -1e-8  # as above
+    assert np.nanmin(camp.hz) > 0.1 and np.nanmin(camp.damping_ratio) >= 0  # as above
     nut = [b for b in range(camp.hz.shape[1]) if np.isnan(camp.hz[0, b])]
     assert len(nut) == 1 and camp.branch_whirl[nut[0]] == "forward"
     slope = camp.hz[1:, nut[0]] * TWO_PI / speeds[1:]

@@ -14,7 +14,7 @@ import numpy as np
 import scipy.linalg as la
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-from scipy.optimize import brentq
+from scipy.optimize import brentq, linear_sum_assignment
 
 RIGID = 1e-6  # [rad/s]: |λ| below this is a rigid-body mode (free rotor)
 _GBSV = la.get_lapack_funcs("gbsv", dtype=complex)
@@ -113,10 +113,20 @@ def refine_modes(M, D, K, lam: np.ndarray, phi: np.ndarray, rigid: np.ndarray, s
     isotropic rotor at rest, degenerate) is refined together: ``steps`` of V ← P(μ)⁻¹P'(μ)V
     about their mean μ (one complex LU), then the quadratic problem projected on V (a
     Rayleigh–Ritz step: a degenerate pair comes out as such, with two independent shapes).
-    A refined pair replaces the shift-invert one only if its backward error
+    The projection keeps the structure: each matrix's symmetric part projects to a Hermitian
+    matrix and its skew part (gyroscopic, circulatory) to a skew-Hermitian one, rounding
+    removed — so a passive rotor's projected problem is passive and an undamped mode stays
+    undamped (without it the nutation of the reported rotor, undamped, came out at
+    ζ = ±7e-9). A refined pair replaces the shift-invert one only if its backward error
     (:func:`backward_errors`) is no larger.
     """
     M, D, K = (sp.csc_matrix(A, dtype=float) for A in (M, D, K))
+    parts = [(0.5 * (A + A.T), 0.5 * (A - A.T)) for A in (M, D, K)]
+
+    def project(V, sym, skew):
+        S, W = V.conj().T @ (sym @ V), V.conj().T @ (skew @ V)
+        return 0.5 * (S + S.conj().T) + 0.5 * (W - W.conj().T)
+
     lam, phi = lam.copy(), phi.copy()
     left = [int(j) for j in np.flatnonzero(~rigid)]
     while left:
@@ -132,7 +142,7 @@ def refine_modes(M, D, K, lam: np.ndarray, phi: np.ndarray, rigid: np.ndarray, s
         for _ in range(steps):
             V, _ = la.qr(lu.solve(np.asarray(D @ V + 2 * mu * (M @ V))), mode="economic")
         m = len(cl)
-        Mk, Dk, Kk = (V.conj().T @ (A @ V) for A in (M, D, K))
+        Mk, Dk, Kk = (project(V, *pair) for pair in parts)
         Z, eye = np.zeros((m, m)), np.eye(m)
         nu, Y = la.eig(np.block([[Z, eye], [-Kk, -Dk]]), np.block([[eye, Z], [Z, Mk]]))
         near = np.argsort(np.abs(nu - mu))[:m]
@@ -140,9 +150,9 @@ def refine_modes(M, D, K, lam: np.ndarray, phi: np.ndarray, rigid: np.ndarray, s
         old = backward_errors(M, D, K, lam[cl], phi[:, cl])
         new = backward_errors(M, D, K, new_lam, new_phi)
         if np.all(np.isfinite(new)) and new.max() <= old.max():
-            order = [int(np.argmin(np.abs(new_lam - x))) for x in lam[cl]]
-            if len(set(order)) == m:  # each old pair has its own refined one
-                lam[cl], phi[:, cl] = new_lam[order], new_phi[:, order]
+            # each old pair its own refined one, nearest overall (a degenerate pair: either way)
+            _, order = linear_sum_assignment(np.abs(lam[cl][:, None] - new_lam[None, :]))
+            lam[cl], phi[:, cl] = new_lam[order], new_phi[:, order]
     return lam, phi
 
 
