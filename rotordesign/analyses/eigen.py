@@ -210,8 +210,12 @@ def sparse_modes(
         return dense_modes(M, D, K)
     v0 = start_vector(2 * n)
     # ARPACK now and then stalls on conjugate pairs at one subspace size and not at another;
-    # any ARPACK error (no convergence, or e.g. -8 from its internal LAPACK call) falls back
-    for ncv in (max(2 * k + 1, 20), 3 * k + 20):
+    # any ARPACK error (no convergence, or e.g. -8 from its internal LAPACK call) falls back.
+    # About the rigid shift the cluster of near-defective rigid eigenvalues needs the larger
+    # subspace from the start (measured, 80-element pinned-free beam per plane: 223 ms at
+    # 2k + 1, 9 ms at 3k + 20; the reported rotor per plane: no convergence, then 7 ms)
+    sizes = (3 * k + 20, 4 * k + 40) if rigid else (max(2 * k + 1, 20), 3 * k + 20)
+    for ncv in sizes:
         try:
             nu, Y = spla.eigs(op, k=k, which="LM", ncv=min(2 * n, ncv), v0=v0)
         except spla.ArpackError:
