@@ -27,6 +27,9 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     try:
         return args.command(args)
+    except BrokenPipeError:  # `rotordesign modal … | head`: the reader stopped, not an error
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no 2nd one at exit
+        return 0
     except InputError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
@@ -263,6 +266,7 @@ def _modal(args: argparse.Namespace) -> int:
         modal_system,
         natural_frequencies,
         nonlinear_note,
+        rigid_body_count,
     )
     from rotordesign.errors import InputError
     from rotordesign.model.assembly import assemble
@@ -281,11 +285,13 @@ def _modal(args: argparse.Namespace) -> int:
     )
     how = "linearised" if args.linearise else "left out"
     nonlinear = nonlinear_note(rotor, args.linearise)
+    rigid = rigid_body_count(system, speed)  # motions no linear support resists (λ ≈ 0)
     if args.json:
         out = {
             "model": model.name,
             "speed_rpm": args.speed,
             "nonlinear_elements": nonlinear,
+            "rigid_body_modes": rigid,
             "natural_frequencies": [_mode_record(m) for m in modes],
             "critical_speeds": [
                 {
@@ -307,6 +313,9 @@ def _modal(args: argparse.Namespace) -> int:
     if nonlinear:
         note = "" if args.linearise else " (--linearise includes them)"
         print(f"  nonlinear elements {', '.join(nonlinear)}: {how}{note}")
+    if rigid:
+        print(f"  rigid body: {rigid} motion{'s' if rigid > 1 else ''} no linear support resists "
+              "(0 Hz, not listed; e.g. a pivot about the one stiff bearing)")  # fmt: skip
     print(f"  {'mode':>4} {'f_d [Hz]':>10} {'[rpm]':>10}  {'whirl':<9} {'zeta':>8} {'log dec':>8}")
     for i, m in enumerate(modes, 1):
         print(f"  {i:4d} {m.hz:10.3f} {m.rpm:10.1f}  {m.whirl:<9} {m.damping_ratio:8.4f} "

@@ -348,3 +348,25 @@ def test_check_of_a_large_grid_warns_and_builds_each_case_cheaply(tmp_path, monk
         "'python:_fake_analysis' analysis: a large run (try a coarser grid first)\n"
     )
     assert len(calls) == len(set(calls)) < 20
+
+
+def test_output_piped_into_head_ends_quietly():
+    """`rotordesign modal … | head -2` printed a BrokenPipeError traceback: a reader that stops
+    early is not an error. Reference: the exit status and stderr of the real pipe."""
+    import subprocess
+    import sys
+
+    cmd = [
+        sys.executable,
+        "-m",
+        "rotordesign",
+        "modal",
+        str(TESTS.parent / "studies/paper_rotor.yaml"),
+    ]
+    env = {**os.environ, "PYTHONPATH": str(TESTS.parent), "PYTHONUNBUFFERED": "1"}
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env)
+    proc.stdout.close()  # the reader is gone before the table is printed (unbuffered: the
+    # first print meets the closed pipe, as a long table does through `head`)
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == 0, err
+    assert "Traceback" not in err and "BrokenPipe" not in err

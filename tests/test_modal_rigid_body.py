@@ -166,6 +166,7 @@ def test_user_rotor_modal_command_prints_the_flexible_modes(user_rotor, capsys):
     assert [r[1] for r in table[:4]] == ["75.134", "75.134", "298.348", "298.348"]
     assert all(float(r[4]) >= 0 for r in table)  # no negative-damping artefact
     assert "not found" not in out
+    assert "rigid body: 2 motions" in out  # the pivot in each plane, said instead of listed
     crit = table[-1]  # the one forward critical speed below 10000 rpm
     assert crit[3] == "forward" and float(crit[2]) == pytest.approx(4640.7, abs=0.1)
     # with the modal ζ = 0.01 of the report (before: 37.98 Hz, ζ = −0.0043, five rows lost)
