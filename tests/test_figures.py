@@ -131,3 +131,32 @@ def test_hb_orbit_figure_draws_every_solution_and_the_clearance():
     assert styles == ["-", "--", "-", "-"]  # stable solid, unstable dashed, clearance circle
     assert ax.get_xlabel() == "v [µm]" and ax.get_ylabel() == "w [µm]"
     assert np.max(ax.get_lines()[3].get_xdata()) == pytest.approx(50.0)
+
+
+def test_peak_labels_of_curves_peaking_together_do_not_overlap():
+    """Two locations peaking at one speed (a new user's rotor: 12.7 and 68.3 µm at 4685 rpm,
+    their labels drawn over each other). Reference: the labels' drawn boxes, pairwise; and on a
+    log axis a response from rest (zero at 0 rpm) keeps the axis within four decades."""
+    from types import SimpleNamespace
+
+    from rotordesign.plots.frc_plots import plot_frc
+
+    rpm = np.linspace(0.0, 8000.0, 401)
+    peak = lambda a, w: a * (rpm / w) ** 2 / np.sqrt((1 - (rpm / w) ** 2) ** 2 + 0.01)  # noqa: E731
+    amps = {"a": 1e-6 * peak(12.7, 4685.0), "b": 1e-6 * peak(68.3, 4686.0),
+            "c": 1e-6 * peak(40.0, 4690.0)}  # fmt: skip
+    peaks = {n: [SimpleNamespace(rpm=float(rpm[a.argmax()]), amplitude=float(a.max()))]
+             for n, a in amps.items()}  # fmt: skip
+    for log in (False, True):
+        fig = plot_frc(rpm, amps, peaks, log=log)
+        FigureCanvasAgg(fig).draw()
+        renderer = fig.canvas.get_renderer()
+        ax = fig.axes[0]
+        boxes = [t.get_window_extent(renderer) for t in ax.texts]
+        assert len(boxes) == 3
+        for i in range(3):
+            for j in range(i + 1, 3):
+                assert not boxes[i].overlaps(boxes[j]), (log, i, j)
+        if log:
+            lo, hi = ax.get_ylim()
+            assert lo >= 1e-4 * 1e6 * max(a.max() for a in amps.values()) * (1 - 1e-9)

@@ -32,24 +32,27 @@ def plot_frc(
             ax_f.plot(x, y, "-", color=f"C{k}", lw=1.5, label=name)
         if log:
             ax_f.set_yscale("log")
+            ax_f.set_ylim(bottom=_log_floor(ax_f, forces, 1.0))
         ax_f.set_xlabel("spin speed [rpm]")
         ax_f.set_ylabel("force on the casing, max |F| [N]")
         ax_f.grid(True, alpha=0.3)
         ax_f.legend(fontsize=8)
     else:
         ax = Figure(figsize=(8, 4.8), layout="constrained").subplots()
+    labels = []
     for k, (name, amp) in enumerate(amplitudes.items()):
         found = [(p.rpm, p.amplitude) for p in (peaks or {}).get(name, ())]
         x, y = with_peaks(rpm, amp, found)  # the curve through its refined peaks
         ax.plot(x, y * 1e6, "-", color=f"C{k}", lw=1.5, label=name)
         for p in (peaks or {}).get(name, ()):
             ax.plot(p.rpm, p.amplitude * 1e6, "o", ms=6, mfc="none", color=f"C{k}")
-            ax.annotate(f"{p.amplitude * 1e6:.3g} µm\n{p.rpm:.0f} rpm",
-                        (p.rpm, p.amplitude * 1e6), xytext=(5, 4 - 22 * k),
-                        textcoords="offset points", fontsize=7, color=f"C{k}")  # fmt: skip
+            labels.append((p.rpm, p.amplitude * 1e6, f"{p.amplitude * 1e6:.3g} µm\n"
+                           f"{p.rpm:.0f} rpm", f"C{k}"))  # fmt: skip
     if log:
         ax.set_yscale("log")
+        ax.set_ylim(bottom=_log_floor(ax, amplitudes, 1e6))
     ax.set_xlim(float(rpm[0]), float(rpm[-1]))
+    _annotate_apart(ax, labels)
     ax.set_xlabel("" if forces else "spin speed [rpm]")
     ax.set_ylabel("amplitude (max orbit radius) [µm]")
     ax.grid(True, alpha=0.3)
@@ -57,6 +60,33 @@ def plot_frc(
     if title:
         ax.set_title(title)
     return ax.figure
+
+
+LABEL_BOX = (58.0, 19.0)  # a two-line peak label at fontsize 7 [points]: width, height
+
+
+def _annotate_apart(ax, labels) -> None:
+    """Peak labels (x, y, text, colour) beside their markers, each moved down by a label's
+    height until it overlaps no label placed before it (peaks of two curves at one speed)."""
+    to_points = 72.0 / ax.figure.dpi
+    placed: list[tuple[float, float]] = []  # lower-left corners [points, display]
+    w, h = LABEL_BOX
+    for x, y, text, colour in sorted(labels, key=lambda item: -item[1]):
+        px, py = (v * to_points for v in ax.transData.transform((x, y)))
+        dy = 4.0
+        while any(abs(px + 5 - a) < w and abs(py + dy - b) < h for a, b in placed):
+            dy -= h
+        placed.append((px + 5, py + dy))
+        ax.annotate(text, (x, y), xytext=(5, dy), textcoords="offset points", fontsize=7,
+                    color=colour)  # fmt: skip
+
+
+def _log_floor(ax, curves: Mapping[str, np.ndarray], scale: float) -> float:
+    """Lower limit of a log axis: four decades below the largest value (a response from rest
+    starts at zero, which would pull the axis down to round-off)."""
+    top = max((float(np.nanmax(c)) for c in curves.values() if len(c)), default=1.0) * scale
+    low = ax.get_ylim()[0]
+    return max(low, 1e-4 * top) if top > 0 else low
 
 
 def with_peaks(rpm, amp, peaks: Sequence[tuple[float, float]]) -> tuple[np.ndarray, np.ndarray]:
