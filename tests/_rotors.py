@@ -29,3 +29,52 @@ def jeffcott(mesh: float = 0.1, b: Support | None = None, **support_a) -> RotorM
         damping=Damping("rayleigh", 0.0, 2e-5),
         mesh=MeshControl(mesh),
     )
+
+
+# A new user's rotor (the trial that found the unheld-rotor bugs): a 1.2 m shaft, a disk at
+# mid-span and an overhung one, a stiff ball bearing at brgA, an SFD on a centring spring k_b at
+# brgB. With k_b = 0 the linear analyses (the film left out) see it pivot about brgA.
+PIVOT_ROTOR = """\
+name: pivot
+material: {E: 2.05e11, rho: 7850}
+shaft:
+  - {length: 1.2, outer_radius: 0.03}
+mesh: {max_element_length: MESH}
+masses:
+  disk1: {position: 0.50, m: 25.0, J_d: 0.2025, J_p: 0.405}
+  disk2: {position: 1.15, m: 12.0, J_d: 0.0588, J_p: 0.1176}
+supports:
+  brgA: {position: 0.10, k_b: 1.0e8, c_b: 200.0}
+  brgB:
+    position: 0.90
+    k_b: KB
+    sfd: {mu: 0.015, R: 0.05, L: 0.02, C: 1.5e-4}
+unbalance:
+  u1: {at: disk1, me: 2.0e-4}
+"""
+
+
+def pivot_rotor_yaml(kb: float = 0.0, mesh: float = 0.04) -> str:
+    """:data:`PIVOT_ROTOR` with brgB's k_b and the mesh length filled in."""
+    return PIVOT_ROTOR.replace("MESH", str(mesh)).replace("KB", str(kb))
+
+
+def assert_hb_matches_newmark(system, rotor, names, speeds_rpm, n_harmonics: int, rtol=1e-2):
+    """HB (``n_harmonics``) against Newmark steady states started on the HB orbit
+    (rotordesign.integrate, 128 steps/rev): the amplitudes at the supports ``names`` within
+    ``rtol`` at each speed [rpm]."""
+    import numpy as np
+
+    from rotordesign.hb import HarmonicBalance, orbit_amplitude
+    from rotordesign.integrate.steady_state import steady_state
+
+    outputs = np.hstack([rotor.support_placement(n) for n in names])
+    hb = HarmonicBalance(system, n_harmonics)
+    for rpm in speeds_rpm:
+        w = rpm * np.pi / 30
+        x = hb.solve(w)
+        q0, v0 = hb.initial_state(x, w)
+        ss = steady_state(system, w, outputs, q0=q0, v0=v0)
+        assert ss.converged, rpm
+        amp = [orbit_amplitude(hb.response(x, w, rotor.support_placement(n))) for n in names]
+        assert np.allclose(ss.amplitudes, amp, rtol=rtol), rpm

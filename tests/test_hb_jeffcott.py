@@ -15,7 +15,7 @@ from scipy.optimize import brentq, fsolve
 
 import rotordesign.hb.receptance as hbres
 from rotordesign.forces import sfd_law
-from rotordesign.hb import HarmonicBalance, frc, orbit_amplitude, write_csv
+from rotordesign.hb import HarmonicBalance, frc, write_csv
 from rotordesign.integrate.newmark import Newmark
 from rotordesign.system import Excitation, ForceLaw, NonlinearElement, SecondOrderSystem
 
@@ -323,7 +323,8 @@ PAPER = Path(__file__).parents[1] / "studies" / "paper_rotor.yaml"
 def test_paper_rotor_hb_matches_newmark_steady_states():
     """Paper rotor, SFD at support 1 (C = 5.45e-5 m): HB amplitudes at the three supports agree
     with Newmark steady states (rotordesign.integrate, 128 steps/rev) within 1 % at 5 speeds."""
-    from rotordesign.integrate.steady_state import steady_state
+    from _rotors import assert_hb_matches_newmark
+
     from rotordesign.model.assembly import assemble, rotor_system
     from rotordesign.model.yaml_io import load_model
 
@@ -332,16 +333,7 @@ def test_paper_rotor_hb_matches_newmark_steady_states():
     rotor = assemble(model)
     system = rotor_system(model, rotor)
     names = ("support1", "support2", "support3")
-    outputs = np.hstack([rotor.support_placement(n) for n in names])
-    hb = HarmonicBalance(system, 3)
-    for rpm in (2100.0, 2700.0, 3300.0, 3900.0, 4600.0):
-        w = rpm * np.pi / 30
-        x = hb.solve(w)
-        q0, v0 = hb.initial_state(x, w)
-        ss = steady_state(system, w, outputs, q0=q0, v0=v0)
-        assert ss.converged
-        amp_hb = [orbit_amplitude(hb.response(x, w, rotor.support_placement(m))) for m in names]
-        assert np.allclose(ss.amplitudes, amp_hb, rtol=1e-2), rpm
+    assert_hb_matches_newmark(system, rotor, names, (2100.0, 2700.0, 3300.0, 3900.0, 4600.0), 3)
 
 
 def _small_rotor_hb(tmp_path, **options):

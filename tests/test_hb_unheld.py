@@ -12,7 +12,7 @@ import casadi as ca
 import numpy as np
 import pytest
 import scipy.sparse as sp
-from _rotors import FILM, jeffcott
+from _rotors import FILM, assert_hb_matches_newmark, jeffcott, pivot_rotor_yaml
 
 from rotordesign.cli import main
 from rotordesign.errors import InputError
@@ -31,29 +31,9 @@ from rotordesign.model.yaml_io import load_model
 from rotordesign.system import Excitation, ForceLaw, NonlinearElement, SecondOrderSystem
 from rotordesign.units import RPM
 
-MODEL = """\
-name: pivot
-material: {E: 2.05e11, rho: 7850}
-shaft:
-  - {length: 1.2, outer_radius: 0.03}
-mesh: {max_element_length: MESH}
-masses:
-  disk1: {position: 0.50, m: 25.0, J_d: 0.2025, J_p: 0.405}
-  disk2: {position: 1.15, m: 12.0, J_d: 0.0588, J_p: 0.1176}
-supports:
-  brgA: {position: 0.10, k_b: 1.0e8, c_b: 200.0}
-  brgB:
-    position: 0.90
-    k_b: KB
-    sfd: {mu: 0.015, R: 0.05, L: 0.02, C: 1.5e-4}
-unbalance:
-  u1: {at: disk1, me: 2.0e-4}
-damping: DAMPING
-"""
-
 
 def write_model(tmp_path, kb=0.0, mesh=0.04, damping="{modal: {zeta: 0.01}}", name="rotor"):
-    text = MODEL.replace("MESH", str(mesh)).replace("KB", str(kb)).replace("DAMPING", damping)
+    text = pivot_rotor_yaml(kb, mesh) + f"damping: {damping}\n"
     path = tmp_path / f"{name}.yaml"
     path.write_text(text)
     return path
@@ -185,21 +165,8 @@ def test_linear_unbalance_response_of_an_unheld_rotor_still_runs():
 def test_held_variant_hb_matches_newmark():
     """k_b = 1e3 N/m: HB (H = 3) at two speeds against Newmark steady states (128 steps/rev),
     the amplitudes at both supports within 1 %."""
-    from rotordesign.hb.residual import orbit_amplitude
-    from rotordesign.integrate.steady_state import steady_state
-
     _, rotor, system = pivot(1e3, 0.1)
-    names = ("a", "b")
-    outputs = np.hstack([rotor.support_placement(n) for n in names])
-    hb = HarmonicBalance(system, 3)
-    for rpm in (2500.0, 3500.0):
-        w = rpm / RPM
-        x = hb.solve(w)
-        q0, v0 = hb.initial_state(x, w)
-        ss = steady_state(system, w, outputs, q0=q0, v0=v0)
-        assert ss.converged
-        amp = [orbit_amplitude(hb.response(x, w, rotor.support_placement(n))) for n in names]
-        assert np.allclose(ss.amplitudes, amp, rtol=1e-2), rpm
+    assert_hb_matches_newmark(system, rotor, ("a", "b"), (2500.0, 3500.0), 3)
 
 
 # --- the model check: hb studies, not modal ones ------------------------------------------------

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 import scipy.linalg as la
 import scipy.sparse as sp
+from _rotors import pivot_rotor_yaml
 from test_modal import FREE_FREE, beam, euler_bernoulli_hz
 
 from rotordesign.analyses import eigen, modal
@@ -27,31 +28,15 @@ from rotordesign.model.yaml_io import load_model
 TWO_PI = 2 * np.pi
 PINNED_FREE = [3.926602312, 7.068582745, 10.21017612, 13.35176878]  # tan βL = tanh βL
 
-# the user's rotor (the reported repro): a stiff ball bearing at brgA, an SFD with k_b = 0 at
-# brgB — linear analyses leave the SFD out, so the rotor pivots freely about brgA
-USER_ROTOR = """\
-name: my_rotor
-material: {name: steel, E: 2.05e11, rho: 7850, poisson: 0.3}
-shaft:
-  - {length: 1.2, outer_radius: 0.03}
-mesh: {max_element_length: 0.04}
-masses:
-  disk1: {position: 0.50, m: 25.0, J_d: 0.2025, J_p: 0.405}
-  disk2: {position: 1.15, m: 12.0, J_d: 0.0588, J_p: 0.1176}
-supports:
-  brgA: {position: 0.10, k_b: 1.0e8, c_b: 200.0}
-  brgB:
-    position: 0.90
-    k_b: 0
-    sfd: {mu: 0.015, R: 0.05, L: 0.02, C: 1.5e-4}
-"""
-
 
 @pytest.fixture
 def user_rotor(tmp_path):
+    """The user's rotor (the reported repro, tests/_rotors.py): a stiff ball bearing at brgA,
+    an SFD with k_b = 0 at brgB — linear analyses leave the SFD out, so it pivots about brgA."""
+
     def write(extra: str = ""):
         path = tmp_path / "kb0.yaml"
-        path.write_text(USER_ROTOR + extra)
+        path.write_text(pivot_rotor_yaml() + extra)
         return path
 
     return write
