@@ -218,7 +218,21 @@ def model_summary(model) -> list[str]:
     )
     return [
         *_summary_head(model, rotor, total, shaft, points, sup),
+        *_held_lines(model),
         *_rest_lines(model, rotor),
+    ]
+
+
+def _held_lines(model) -> list[str]:
+    """A line if the linear supports leave a rigid-body motion free (e.g. an SFD on k_b = 0
+    beside one stiff bearing): valid for modal and time analyses, refused by harmonic balance."""
+    from rotordesign.model.rest import supports_hold, why_not_held
+
+    if supports_hold(model):
+        return []
+    return [
+        f"held:      not by the linear supports: {why_not_held(model)}; modal analysis lists "
+        "the flexible modes only, hb / fold_map / api684 / optimise refuse the model"
     ]
 
 

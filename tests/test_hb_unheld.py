@@ -182,6 +182,19 @@ def test_model_check_names_the_support(tmp_path):
     check_held_statically(load_model(write_model(tmp_path, kb=1e3)), "harmonic balance")
 
 
+def test_check_of_the_model_file_says_it_is_not_held(tmp_path, capsys):
+    """`rotordesign check` of the model itself (no analysis yet) is OK — modal analysis accepts
+    it — and says in one line that the supports do not hold it and what refuses it; a held
+    variant has no such line."""
+    assert main(["check", str(write_model(tmp_path))]) == 0
+    out = capsys.readouterr().out
+    (line,) = [x for x in out.splitlines() if x.startswith("held:")]
+    assert "only brgA has stiffness, at one axial position (a pivot)" in line
+    assert "hb / fold_map / api684 / optimise refuse the model" in line
+    assert main(["check", str(write_model(tmp_path, kb=1e3, name="held"))]) == 0
+    assert "held:" not in capsys.readouterr().out
+
+
 def write_study(tmp_path, analysis: str, kb=0.0, grid: str = "") -> str:
     write_model(tmp_path, kb)
     path = tmp_path / "study.yaml"

@@ -70,7 +70,7 @@ def check_held(model: RotorModel) -> None:
     raise RestError(
         model.source or model.name,
         "supports",
-        f"the rotor is not held against its {load}: {_why_not_held(model)}; give k_b > 0 at two "
+        f"the rotor is not held against its {load}: {why_not_held(model)}; give k_b > 0 at two "
         "supports at least (k_b is the support's stiffness [N/m]; an SFD carries no static load)",
     )
 
@@ -93,7 +93,7 @@ def check_held_statically(model: RotorModel, analysis: str) -> None:
     raise RestError(
         model.source or model.name,
         path,
-        f"{analysis} needs the rotor held by its linear supports, but {_why_not_held(model)}: "
+        f"{analysis} needs the rotor held by its linear supports, but {why_not_held(model)}: "
         "the static stiffness K is singular and the orbit's mean position (HB's 0th harmonic) "
         f"is undetermined; {fix}",
     )
@@ -119,7 +119,8 @@ def supports_hold(model: RotorModel) -> bool:
     return bool(np.linalg.svd(K / scale, compute_uv=False).min() > 1e-14)
 
 
-def _why_not_held(model: RotorModel) -> str:
+def why_not_held(model: RotorModel) -> str:
+    """Why the supports do not hold the rotor, in words (after :func:`supports_hold` said so)."""
     stiff = [s.name for s in model.supports if np.any(s.matrices()[0][0] != 0)]
     if not stiff:
         return "no support has stiffness (every k_b is 0)"
