@@ -176,3 +176,23 @@ def test_linear_check_with_the_sfd_linearised(tmp_path):
     assert a["passed"] == b["passed"]
     bare = run(jeffcott_with(sfd=SFD(mu, R, L, C)), dataclasses.replace(opts, linearise=False))
     assert bare["criticals"][0]["af"] > 1.5 * a["af"]  # without the film the peak is sharper
+
+
+def test_amplitude_check_without_a_stable_response_in_the_operating_range():
+    """An HB response whose branch is unstable over the whole operating range (NaN in the
+    stable envelope) fails with a note, not 'nan µm at 3000 rpm' and numpy's All-NaN warning
+    (a new user's self-excited compressor); stable over part of the range: checked there, the
+    note says so. Reference: the envelope written by hand."""
+    import warnings
+
+    rpm = np.linspace(3000.0, 12000.0, 10)
+    none = np.where(rpm < 7500, 10e-6, np.nan)  # stable up to 7000 rpm only
+    part = np.where(rpm < 9500, 20e-6, np.nan)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no RuntimeWarning leaks
+        rows = api684._amplitude_checks({"hb": {"a": none, "b": part}}, rpm, (8000, 11000), 50e-6)
+    a, b = rows
+    assert not a["passed"] and a["note"] == "no stable response in the operating range"
+    assert np.isnan(a["max_pp_m"]) and np.isnan(a["rpm"])
+    assert b["passed"] and b["max_pp_m"] == pytest.approx(40e-6) and b["rpm"] == 8000.0
+    assert b["note"] == "no stable response at part of the operating range"

@@ -183,3 +183,34 @@ def test_a_torus_that_shrank_back_ends_at_the_other_neimark_sacker_point():
     assert shrank.ends_at(4764.3 * rad) and shrank.ends_at(4767.9 * rad)
     assert not shrank.ends_at(4770 * rad) and not shrank.ends_at(4608 * rad)
     assert not at_limit.ends_at(4764.3 * rad)
+
+
+def test_a_neimark_sacker_point_with_speed_tables_keeps_the_case():
+    """The torus HB has no K(Ω), C(Ω): a new user's compressor on tabulated bearings lost its
+    whole finished hb case to "ValueError: torus HB does not support speed-dependent elements"
+    at its first Neimark–Sacker point. Now the branch is kept and a warning says why no torus was
+    traced. Reference: a Duffing FRC given one NS point by hand, on a system said to have a
+    tabulated element."""
+    from dataclasses import replace
+    from types import SimpleNamespace
+
+    import casadi as ca
+
+    from rotordesign.analyses.hb_bifurcations import NEIMARK_SACKER, BranchSearch, extend
+    from rotordesign.continuation import Settings
+    from rotordesign.hb import frc
+    from rotordesign.system import Excitation, ForceLaw, NonlinearElement, SecondOrderSystem
+
+    u, v, p = ca.SX.sym("u", 1), ca.SX.sym("v", 1), ca.SX.sym("p", 1)
+    law = ForceLaw("cubic1", ca.Function("f", [u, v, p], [-p * u**3]), ("k3",))
+    system = SecondOrderSystem(np.eye(1), 0.05 * np.eye(1), np.zeros((1, 1)), np.eye(1),
+                               Excitation(np.array([0.18]), np.array([0.0]), power=0),
+                               (NonlinearElement("duffing", law, [0.1], np.eye(1)),))  # fmt: skip
+    res = frc(system, (0.5, 1.6), {"mass": np.eye(1)}, n_harmonics=1, stability="segments")
+    res = replace(res, bifurcations=(SimpleNamespace(kind=NEIMARK_SACKER, speed=1.2),))
+    hb = SimpleNamespace(system=SimpleNamespace(speed_dependent=(SimpleNamespace(name="brg"),)))
+    out, _ = extend(hb, res, (0.5, 1.6), {"mass": np.eye(1)}, Settings(), "segments", 0.95,
+                    BranchSearch(subharmonic=False, isolas=False))  # fmt: skip
+    assert out.quasiperiodic == () and len(out.speeds) == len(res.speeds)
+    (warning,) = [w for w in out.warnings if "no torus traced" in w]
+    assert "tabulated over speed: brg" in warning and "11.5 rpm" in warning

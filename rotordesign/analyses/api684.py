@@ -180,9 +180,12 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
             f"{'PASS' if c.passed else 'FAIL'}{f' ({c.note})' if c.note else ''}"
         )
     for a in amplitudes:
-        ctx.progress(f"api684: {a['response']} {a['location']}: {a['max_pp_m'] * 1e6:.3g} µm pk-pk "
-                     f"in the operating range, limit {limit * 1e6:.3g}: "
-                     f"{'PASS' if a['passed'] else 'FAIL'}")  # fmt: skip
+        value = (f"{a['max_pp_m'] * 1e6:.3g} µm pk-pk" if np.isfinite(a["max_pp_m"])
+                 else "no amplitude")  # fmt: skip
+        note = f" ({a['note']})" if a.get("note") else ""
+        verdict = "PASS" if a["passed"] else "FAIL"
+        ctx.progress(f"api684: {a['response']} {a['location']}: {value} in the operating range, "
+                     f"limit {limit * 1e6:.3g}: {verdict}{note}")  # fmt: skip
     if "hb" not in kinds:  # the standard keys from the linear response
         from rotordesign.analyses.summary_keys import at, standard
 
@@ -365,11 +368,18 @@ def _amplitude_checks(curves, rpm, operating, limit) -> list[dict]:
     out = []
     for response, by_loc in curves.items():
         for name, amp in by_loc.items():
-            pp = 2.0 * float(np.nanmax(amp[inside])) if np.any(inside) else float("nan")
-            i = int(np.nanargmax(np.where(inside, amp, -np.inf)))
-            out.append({"response": response, "location": name, "max_pp_m": pp,
-                        "rpm": float(rpm[i]), "limit_pp_m": limit,
-                        "passed": bool(pp <= limit)})  # fmt: skip
+            stable = inside & np.isfinite(amp)  # NaN: no stable HB response at that speed
+            row = {"response": response, "location": name, "limit_pp_m": limit}
+            if not np.any(stable):  # nothing to compare with A1: that is a failure too
+                row.update(max_pp_m=float("nan"), rpm=float("nan"), passed=False,
+                           note="no stable response in the operating range")  # fmt: skip
+            else:
+                i = int(np.argmax(np.where(stable, amp, -np.inf)))
+                pp = 2.0 * float(amp[i])
+                row.update(max_pp_m=pp, rpm=float(rpm[i]), passed=bool(pp <= limit))
+                if not np.all(stable[inside]):
+                    row["note"] = "no stable response at part of the operating range"
+            out.append(row)
     return out
 
 
@@ -381,7 +391,11 @@ def _write(out: Path, criticals, amplitudes) -> None:
         for c in criticals:
             w.writerow({k: ("" if v is None else v) for k, v in c.as_dict().items()})
     with open(out / "api684_amplitudes.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, ["response", "location", "max_pp_m", "rpm", "limit_pp_m", "passed"])
+        w = csv.DictWriter(
+            f,
+            ["response", "location", "max_pp_m", "rpm", "limit_pp_m", "passed", "note"],
+            restval="",
+        )
         w.writeheader()
         w.writerows(amplitudes)
 

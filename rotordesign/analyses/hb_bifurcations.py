@@ -68,7 +68,16 @@ def extend(hb, result: FRC, speed_range, locations, settings, stability, eps_lim
         )
         result = replace(result, subharmonic=subs)
     tori = []
-    if search.quasiperiodic:
+    if search.quasiperiodic and hb.system.speed_dependent:  # the torus HB has no K(Ω), C(Ω)
+        ns = [b for _, c in branches(result) if c.period == 1 for b in c.bifurcations
+              if b.kind == NEIMARK_SACKER]  # fmt: skip
+        if ns:
+            names = ", ".join(e.name for e in hb.system.speed_dependent)
+            at = ", ".join(f"{b.speed * RPM:.1f}" for b in ns)
+            failed.append(f"Neimark–Sacker point(s) at {at} rpm: no torus traced (the torus HB "
+                          f"does not support elements tabulated over speed: {names}); a time "
+                          "run shows the motion there")  # fmt: skip
+    elif search.quasiperiodic:
         model = floquet_model(hb, max(speed_range))
         for _, c in branches(result):
             mine = []  # this branch's tori: one that shrank back at b is b's family already
