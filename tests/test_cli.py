@@ -250,6 +250,8 @@ SLIPS = {  # file -> the field each units slip is reported at (issue 13 item 5)
     "viscosity_in_cP": "supports.left.sfd.mu: oil viscosity 30 Pa s is outside",
     "unbalance_in_g_mm": "unbalance.u1.me: me = 100 kg m moves the mass centre",
     "mesh_in_mm": "mesh.max_element_length: 50 m is longer than the shaft (0.5 m)",
+    "bearing_table_negative_at_rest": "supports.right.k_vv: the table starts at 3000 rpm and "
+    "extrapolates to -1e+06 N/m at rest",
 }
 
 

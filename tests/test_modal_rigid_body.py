@@ -210,3 +210,25 @@ def test_held_rotors_keep_the_unshifted_path():
         rotor = assemble(load_model(studies / name))
         assert not modal._singular(modal.modal_system(rotor).stiffness(0.0))
         assert modal.rigid_body_count(rotor) == 0
+
+
+def test_an_indefinite_stiffness_is_not_given_to_arpacks_generalised_mode():
+    """A bearing table extrapolated below its first speed gave K(0) an indefinite part, and the
+    synchronous seeds' ARPACK (mode 2, K as its inner product) never ended: a new user's
+    `modal` hung. Reference: the inertia of small matrices by numpy's eigvalsh; then the seeds
+    come from the dense general solver."""
+    import scipy.sparse as sp_
+
+    rng = np.random.default_rng(1)
+    A = rng.standard_normal((80, 80))
+    pd = sp_.csc_matrix(A @ A.T + 80 * np.eye(80))
+    indefinite = sp_.csc_matrix(A @ A.T - 5 * np.eye(80))
+    assert (
+        np.linalg.eigvalsh(indefinite.toarray()).min() < 0 < np.linalg.eigvalsh(pd.toarray()).min()
+    )
+    assert modal._positive_definite(pd) and not modal._positive_definite(indefinite)
+    M, G = sp_.identity(80, format="csc"), sp_.csc_matrix((80, 80))
+    assert modal._synchronous_sparse(M, G, indefinite, 1e3) is None  # no ARPACK: returns at once
+    speeds, _ = modal._synchronous(M, G, indefinite, 1e3)  # the dense general solver
+    w2 = np.linalg.eigvalsh(indefinite.toarray())
+    np.testing.assert_allclose(speeds, np.sqrt(np.sort(w2[(w2 > 0) & (w2 <= 1e6)])), rtol=1e-9)

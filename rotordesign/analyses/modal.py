@@ -371,6 +371,20 @@ def synchronous_speeds(
     return np.array(out_s)[order], np.array(out_phi).T[:, order]
 
 
+def _positive_definite(K) -> bool:
+    """Whether the symmetric K is positive definite: the pivots of its LU without row swaps (the
+    D of K = L D Lᵀ) all positive (Sylvester's law of inertia). K of a bearing table extrapolated
+    below its first speed can be indefinite; ARPACK's generalised mode then never ends."""
+    import scipy.sparse.linalg as spla
+
+    try:
+        lu = spla.splu(sp.csc_matrix(K), permc_spec="NATURAL", diag_pivot_thresh=0.0,
+                       options={"SymmetricMode": True})  # fmt: skip
+    except RuntimeError:  # a zero pivot
+        return False
+    return bool(np.all(lu.perm_r == np.arange(K.shape[0])) and np.all(lu.U.diagonal() > 0))
+
+
 def _synchronous_sparse(M, G, K, max_speed: float):
     """:func:`_synchronous` by ARPACK: (M − iG) φ = μ K φ (Hermitian, K positive definite) for
     the largest μ = 1/Ω², the number asked for doubled until the smallest found is below
@@ -383,6 +397,8 @@ def _synchronous_sparse(M, G, K, max_speed: float):
     except RuntimeError:  # singular K (a free rotor)
         return None
     if eigen.numerically_singular(lu):  # singular to rounding (held at one bearing)
+        return None
+    if not _positive_definite(K):  # ARPACK's K-inner product needs it (else: no end, seen)
         return None
 
     def solve(x):  # the real LU of K on a complex vector

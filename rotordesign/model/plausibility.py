@@ -79,6 +79,8 @@ def plausibility_warnings(model: RotorModel, data: dict | None = None) -> list[s
                 found.append((join(p, written), why + hint))
         if s.sfd is not None:
             found += _sfd(s.sfd, join(p, "sfd"))
+    for item in model.supports:  # (a seal's direct stiffness may be negative: not flagged)
+        found += _table_at_rest(item, join("supports", item.name))
     for m in model.masses:
         p = join("masses", m.name)
         if m.J_d > 0 and m.J_p > 2.02 * m.J_d:  # perpendicular-axis theorem (1 % for rounding)
@@ -119,6 +121,28 @@ def _own_material(data: dict | None, i: int) -> bool:
     shaft = data.get("shaft")
     item = shaft[i] if isinstance(shaft, list) and i < len(shaft) else None
     return isinstance(item, dict) and "material" in item
+
+
+def _table_at_rest(item, p: str) -> list[tuple[str, str]]:
+    """A bearing table over speed that starts above 0 rpm is extrapolated from its end slope
+    below its first speed (as ROSS does): a direct stiffness that comes out negative at rest
+    makes the statics and the 0-rpm modes of a rotor that is not there (a stiffening
+    tilting-pad table)."""
+    from rotordesign.speed_table import SpeedTable
+    from rotordesign.units import RPM
+
+    if not item.tabulated or item.speeds[0] <= 0:
+        return []
+    k = SpeedTable(item.speeds, item.matrices()[0], item.interpolation)(0.0)
+    found = []
+    for key, j in (("k_vv", 0), ("k_ww", 1)):
+        if k[j, j] < 0:
+            written = key if getattr(item, key) is not None else "k_b"
+            why = (f"the table starts at {item.speeds[0] * RPM:g} rpm and extrapolates to "
+                   f"{k[j, j]:.3g} N/m at rest: a negative stiffness in the statics and the "
+                   "0-rpm modes (add a row at 0 rpm)")  # fmt: skip
+            found.append((join(p, written), why))
+    return found
 
 
 def _sfd(sfd: SFD, p: str) -> list[tuple[str, str]]:
