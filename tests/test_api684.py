@@ -196,3 +196,19 @@ def test_amplitude_check_without_a_stable_response_in_the_operating_range():
     assert np.isnan(a["max_pp_m"]) and np.isnan(a["rpm"])
     assert b["passed"] and b["max_pp_m"] == pytest.approx(40e-6) and b["rpm"] == 8000.0
     assert b["note"] == "no stable response at part of the operating range"
+
+
+def test_a_seal_is_no_journal_in_the_test_unbalance_weight(tmp_path):
+    """W is the journals' static load: a seal with stiffness takes a share of the weight but is
+    no journal (a new user's log read 'W = 161.1 kg (brg_de, brg_nde, balance_piston)').
+    Reference: the 10 kg disk on two equal springs with a seal at mid-span carrying part of it:
+    the journals carry the rest, 10 kg minus the seal's share, split evenly."""
+    from rotordesign.model.config import Seal
+
+    model = dataclasses.replace(single_dof_rotor(), seals=(Seal("g", 0.3, k_b=5e5),))
+    ctx = AnalysisContext(model, tmp_path, lambda m: None, False, ("disk",))
+    s = api684.run(ctx, api684.Options((3800.0, 4200.0), (1500.0, 5000.0), n_speeds=101))
+    assert set(s["journal_loads_kg"]) == {"a", "b"}
+    # three equal springs under a rigid shaft: each carries a third of the 10 kg
+    assert s["journal_loads_kg"]["a"] == pytest.approx(10.0 / 3, rel=1e-6)
+    assert s["load_kg"] == pytest.approx(20.0 / 3, rel=1e-6)

@@ -6,7 +6,8 @@ The rotor is driven by the standard's test unbalance (``unbalance: api``): U = 2
 gravity, or ``load_kg``) and N the maximum continuous speed [rpm], put where the model's
 unbalances are (their phases kept, their magnitudes scaled to U in total); ``unbalance: model``
 keeps the model's. For each response — ``linear`` (the rotor without its SFD and cubic elements,
-or with them linearised about the centred state: ``linearise``), ``hb`` (the nonlinear rotor by
+or with them linearised about the static equilibrium at rest, the centred state of a weightless
+rotor: ``linearise``), ``hb`` (the nonlinear rotor by
 harmonic balance and continuation; the response a sweep can meet is the largest stable
 amplitude at each speed) — every resonance peak at the output probes is a critical: its
 amplification factor by the half-power method, its actual and required separation margins
@@ -43,7 +44,7 @@ class Options:
     speed_range_rpm: tuple[float, float] | None = None  # response range; None: 0.5 Nmin–1.5 Nmc
     n_speeds: int = 601
     response: str = "auto"  # linear | hb | both | auto (both with SFD/cubic elements, else linear)
-    linearise: bool = False  # linear response: SFD/cubic linearised about the centre (not left out)
+    linearise: bool = False  # linear: SFD/cubic linearised about the rest state (not left out)
     unbalance: str = "api"  # api: the test unbalance at the model's unbalance positions | model
     unbalance_multiplier: float = 2.0  # U = multiplier × 6350 W / N
     load_kg: float = 0.0  # W [kg]; 0: the static load of the journals in load_supports
@@ -128,7 +129,9 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
         raise ValueError(f"{ctx.model.name}: the model has no unbalance: nothing places the test "
                          "unbalance")  # fmt: skip
     supports = rotor_supports(ctx.model, full)
-    loads = journal_loads(rotor_system(ctx.model, rotor, nonlinear=False), supports)
+    bearings = {s.name for s in ctx.model.supports}  # the journals: seals carry no weight share
+    loads = journal_loads(rotor_system(ctx.model, rotor, nonlinear=False),
+                          [s for s in supports if s.name in bearings])  # fmt: skip
     names = options.load_supports or tuple(loads)
     unknown = set(names) - set(loads)
     if unknown:
