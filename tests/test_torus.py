@@ -214,3 +214,30 @@ def test_a_neimark_sacker_point_with_speed_tables_keeps_the_case():
     assert out.quasiperiodic == () and len(out.speeds) == len(res.speeds)
     (warning,) = [w for w in out.warnings if "no torus traced" in w]
     assert "tabulated over speed: brg" in warning and "11.5 rpm" in warning
+
+
+def test_bands_without_a_stable_periodic_response_reach_the_summary():
+    """A rotor unstable over its whole operating range past a Neimark–Sacker point had no word
+    of it in summary.csv or the printed line (a new user's compressor: peaks, a jump, "done").
+    Reference: branches written by hand — the main one stable up to 7000 rpm and from 11000,
+    a crossing branch stable over 8000–9000 rpm: no stable solution over 7000–8000 and
+    9000–11000 rpm; a branch stable throughout has none."""
+    from types import SimpleNamespace
+
+    from rotordesign.analyses.hb_response import unstable_bands
+    from rotordesign.study.summary import case_row, format_rows
+
+    def branch(rpm, stable, crossing=()):
+        return SimpleNamespace(speeds=np.asarray(rpm) * np.pi / 30, stable=np.asarray(stable),
+                               stability_evaluated=True, crossing=crossing, isolas=(),
+                               subharmonic=())  # fmt: skip
+
+    cross = branch([8000, 8500, 9000], [1, 1, 1])
+    main = branch([4000, 5000, 6000, 7000, 8000, 9000, 10000, 11000, 12000],
+                  [1, 1, 1, 1, 0, 0, 0, 1, 1], crossing=(cross,))  # fmt: skip
+    got = unstable_bands(main)
+    np.testing.assert_allclose(got, [[7000, 8000], [9000, 11000]])
+    assert unstable_bands(branch([4000, 5000, 6000], [1, 1, 1])) == []
+    row = case_row("c", {}, {"status": "done", "summary": {"unstable_rpm": got}})
+    assert row["unstable_rpm"] == "7000-8000 9000-11000"
+    assert "no stable periodic response 7000-8000 9000-11000 rpm" in format_rows([row])[0]

@@ -250,6 +250,31 @@ def _read_linear(path: Path):
     return LinearReference((), data[:, 0], {n: data[:, j + 1] for j, n in enumerate(names)})
 
 
+def unstable_bands(result: FRC, min_width: float = 1e-3) -> list[list[float]]:
+    """Speed bands [rpm] inside the traced range where no traced branch (this one, the branches
+    crossing it, isolas, sub-harmonic branches) has a stable periodic solution: there the motion
+    is not periodic (quasi-periodic past a Neimark–Sacker point, say), the answer a summary
+    must give. A stable stretch is two consecutive stable points; gaps narrower than
+    ``min_width`` of the traced range (a fold's own point) are not bands. Empty where
+    stability was not evaluated."""
+    if not result.stability_evaluated or not len(result.speeds):
+        return []
+    covered = []
+    for c in (result, *result.crossing, *result.isolas, *result.subharmonic):
+        s, ok = np.asarray(c.speeds), np.asarray(c.stable, dtype=bool)
+        covered += [sorted((s[k], s[k + 1])) for k in range(len(s) - 1) if ok[k] and ok[k + 1]]
+    lo, hi = float(np.min(result.speeds)), float(np.max(result.speeds))
+    bands, reach = [], lo
+    for a, b in sorted(covered):
+        if a > reach:
+            bands.append((reach, a))
+        reach = max(reach, b)
+    if reach < hi:
+        bands.append((reach, hi))
+    width = min_width * (hi - lo)
+    return [[a * RPM, b * RPM] for a, b in bands if b - a > width]
+
+
 def summarise(result: FRC) -> dict:
     """Status, folds, bistable bands, peaks and max ε of a branch (plain JSON types), and the
     same for each branch crossing it (``crossing``; in ``hb_frc_crossing<k>.csv``).
@@ -289,6 +314,7 @@ def summarise(result: FRC) -> dict:
         "bistable_rpm": [
             [d * RPM, u * RPM] for d, u in zip(sorted(down), sorted(up), strict=False)
         ],
+        "unstable_rpm": unstable_bands(result),  # no stable periodic response there
         "stability_evaluated": evaluated,
         "peaks_over": "stable points" if evaluated else "all points (stability not evaluated)",
         "peak_stable": peaks,

@@ -13,6 +13,8 @@ standard summary keys its analysis returned (:mod:`rotordesign.analyses.summary_
     eps_max_<element>                           largest ε per SFD
     jump_up_rpm, jump_down_rpm                  jump speeds of a sweep up / down (space-separated)
     bistable_rpm                                bands with two stable responses ("lo-hi lo-hi")
+    unstable_rpm                                hb: bands with no stable periodic response
+                                                ("lo-hi": past a Neimark–Sacker point, say)
     nonlinear_elements                          a linear analysis: each SFD / cubic support
                                                 "left out" or "linearised" (when it has any)
     verdict                                     PASS / FAIL of an analysis that judges the
@@ -61,6 +63,8 @@ def case_row(case_id: str, values: dict, record: dict | None) -> dict[str, str]:
     row["jump_down_rpm"] = " ".join(_number(w) for w in jumps.get("down", []))
     row["bistable_rpm"] = " ".join(f"{_number(a)}-{_number(b)}"
                                    for a, b in summary.get("bistable_rpm") or [])  # fmt: skip
+    if summary.get("unstable_rpm"):  # hb: bands with no stable periodic response
+        row["unstable_rpm"] = " ".join(f"{a:.0f}-{b:.0f}" for a, b in summary["unstable_rpm"])
     return row
 
 
@@ -121,6 +125,8 @@ def format_rows(table: list[dict[str, str]]) -> list[str]:
                          f"{r.get('jump_down_rpm') or '-'} rpm")  # fmt: skip
         if r.get("bistable_rpm"):
             parts.append(f"bistable {r['bistable_rpm']} rpm")
+        if r.get("unstable_rpm"):
+            parts.append(f"no stable periodic response {r['unstable_rpm']} rpm")
         if r.get("nonlinear_elements"):
             parts.append(r["nonlinear_elements"])
         lines.append("; ".join(parts))
