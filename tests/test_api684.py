@@ -212,3 +212,32 @@ def test_a_seal_is_no_journal_in_the_test_unbalance_weight(tmp_path):
     # three equal springs under a rigid shaft: each carries a third of the 10 kg
     assert s["journal_loads_kg"]["a"] == pytest.approx(10.0 / 3, rel=1e-6)
     assert s["load_kg"] == pytest.approx(20.0 / 3, rel=1e-6)
+
+
+def test_a_self_excited_linear_rotor_fails_the_check(tmp_path):
+    """A cross-coupled seal that makes the linear rotor unstable in the operating range: its
+    unbalance response is no steady state, the check fails and says which mode (a new user's
+    unstable compressor passed every linear criterion). Reference: the eigenvalues of the
+    rigid-disk 2-DOF model M s² + C s + K with K's cross-coupled seal term, numpy."""
+    from rotordesign.model.config import Seal
+
+    Q = 5e5  # N/m, cross-coupled (k_vw = Q, k_wv = −Q) at the disk
+    # a stiff shaft (E = 2.1e14: compliance 2e-5 of the supports'), not the 2.1e18 of the other
+    # tests, whose K is singular to working precision beside the supports (rigid-body path)
+    rotor = single_dof_rotor(E=2.1e14)
+    model = dataclasses.replace(rotor, seals=(Seal("g", 0.3, k_vw=Q, k_wv=-Q),))
+    ctx = AnalysisContext(model, tmp_path, lambda m: None, False, ("disk",))
+    s = api684.run(ctx, api684.Options((3000.0, 4200.0), (1500.0, 5000.0), n_speeds=101))
+    assert not s["passed"] and s["linear_unstable_modes"]
+    held = api684.run(AnalysisContext(rotor, tmp_path / "held", lambda m: None, False, ("disk",)),
+                      api684.Options((3000.0, 4200.0), (1500.0, 5000.0), n_speeds=101))  # fmt: skip
+    assert held["linear_unstable_modes"] == []  # the same rotor without the seal: stable
+    m, c, k = 10.0, 300.0, 1e6
+    A = np.block([[np.zeros((2, 2)), np.eye(2)],
+                  [-np.array([[k, Q], [-Q, k]]) / m, -c / m * np.eye(2)]])  # fmt: skip
+    lam = np.linalg.eigvals(A)
+    lam = lam[lam.imag > 0]
+    worst = min(-2 * np.pi * lam.real / lam.imag)
+    assert worst < 0
+    for mode in s["linear_unstable_modes"]:  # the rigid disk: no speed dependence (no J_p Ω)
+        assert mode["log_dec"] == pytest.approx(worst, rel=2e-3)

@@ -153,9 +153,15 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
     edges = [x for x in (lo, hi) if a <= x <= b]  # the range's ends are on the grid
     rpm = np.union1d(np.linspace(a, b, options.n_speeds), edges)
     curves, criticals, extra = {}, [], {}
+    unstable = []
     if "linear" in kinds:
         curves["linear"], crit = _linear(ctx, full, rotor, excitation, probes, rpm, options)
         criticals += crit
+        unstable = _unstable_modes(rotor, options, (lo, hi))
+        for m in unstable:
+            ctx.progress(f"api684: linear rotor unstable at {m['rpm']:g} rpm: {m['whirl']} mode "
+                         f"{m['hz']:.2f} Hz, log dec {m['log_dec']:.3f} < 0 (its unbalance "
+                         "response is no steady state there): FAIL")  # fmt: skip
     if "hb" in kinds:
         curves["hb"], crit, extra = _nonlinear(ctx, full, excitation, probes, rpm, options)
         criticals += crit
@@ -196,6 +202,7 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
                                      for n, a in curves["linear"].items()})  # fmt: skip
     verdicts = [c.passed for c in criticals] + [a["passed"] for a in amplitudes]
     verdicts += [not extra.get("jumps_in_range"), not extra.get("bistable_in_range")]
+    verdicts.append(not unstable)
     summary = {
         "passed": bool(all(verdicts)),
         "load_kg": W,
@@ -205,12 +212,28 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
         "operating_range_rpm": [lo, hi],
         "criticals": [c.as_dict() for c in criticals],
         "amplitudes": amplitudes,
+        "linear_unstable_modes": unstable,  # a mode with log dec < 0 in the operating range
         **extra.pop("summary", {}),
         **extra,
         "time_s": time.perf_counter() - start,
     }
     ctx.progress(f"api684: {'PASS' if summary['passed'] else 'FAIL'}")
     return summary
+
+
+def _unstable_modes(rotor, options, operating) -> list[dict]:
+    """The modes with a negative log decrement of the linear rotor of the ``linear`` response
+    (its SFDs left out or linearised, as ``modal``) at the operating range's ends and middle: a
+    self-excited rotor (cross-coupled seals or bearings) has no steady unbalance response."""
+    from rotordesign.analyses.modal import modal_system, natural_frequencies
+
+    system = modal_system(rotor, linearise=options.linearise)
+    out = []
+    for rpm in sorted({operating[0], 0.5 * (operating[0] + operating[1]), operating[1]}):
+        modes = natural_frequencies(rotor, rpm / RPM, n_modes=8, system=system)
+        out += [{"rpm": rpm, "hz": m.hz, "log_dec": m.log_dec, "whirl": m.whirl}
+                for m in modes if m.log_dec < 0]  # fmt: skip
+    return out
 
 
 def _responses(response: str, nonlinear: bool) -> tuple[str, ...]:
@@ -238,14 +261,13 @@ def _linear(ctx, system, rotor, excitation, probes, rpm, options):
         lin = dataclasses.replace(linearised(system), excitation=excitation)
     else:
         lin = dataclasses.replace(system, nonlinear=(), excitation=excitation)
+    from rotordesign.analyses.frequency_response import LinearSolves, orbit_axes
+
     P = np.hstack(list(probes.values()))
+    response = LinearSolves(rotor, lin.excitation, lin)
 
     def solve(speed: float) -> np.ndarray:  # probes' complex (v, w) at one speed [rad/s]
-        D = sp.csc_matrix(lin.stiffness(speed) - speed**2 * lin.M + 1j * speed * lin.damping(speed))
-        fc, fs = lin.excitation.amplitude(speed)
-        return P.T @ spla.splu(D).solve(fc - 1j * fs)
-
-    from rotordesign.analyses.frequency_response import orbit_axes
+        return P.T @ response(speed)
 
     def amplitudes(speed: float) -> np.ndarray:
         vw = solve(speed)
