@@ -295,3 +295,24 @@ def test_orbit_amplitude_counts_the_nyquist_bin_once():
     ref = np.hypot(a * np.cos(4 * fine), np.sin(fine)).max()
     assert orbit_amplitudes(y)[0] == pytest.approx(ref, rel=1e-9)
     assert orbit_amplitudes(y, oversample=1)[0] == pytest.approx(np.hypot(y[:, 0], y[:, 1]).max())
+
+
+def test_a_failed_step_near_the_clearance_says_so():
+    """A Newmark step that fails with the SFD journal at the clearance was blamed on the step
+    length ("reduce Δt") although the orbit had grown into the clearance (a new user's
+    self-excited compressor). Reference: ε = |u| / C of a journal displaced by hand."""
+    from _rotors import FILM, jeffcott
+
+    from rotordesign.integrate.newmark import _near_limit
+    from rotordesign.model.assembly import assemble, rotor_system
+
+    model = jeffcott(0.1, sfd=FILM)
+    rotor = assemble(model)
+    system = rotor_system(model, rotor)
+    B = rotor.support_placement("a")
+    for eps, said in ((0.5, False), (0.95, True)):
+        q = B @ np.array([eps * FILM.C, 0.0]) / (B.T @ B)[0, 0]  # u = Bᵀ q = (ε C, 0)
+        note = _near_limit(system, q)
+        assert bool(note) is said, (eps, note)
+        if said:
+            assert "a.sfd" in note and "0.950" in note and "shorter step does not cure" in note

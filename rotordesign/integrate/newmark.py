@@ -73,6 +73,27 @@ class NewmarkDivergence(RuntimeError):
         )
 
 
+def _near_limit(system: SecondOrderSystem, q: np.ndarray, near: float = 0.9) -> str:
+    """A note for a failed step whose last accepted state had an element close to its validity
+    limit (an SFD's ε near 1): the orbit grew into the clearance — e.g. a self-excited, unbounded
+    motion — which a shorter step does not cure; '' otherwise."""
+    found = []
+    for e in system.nonlinear:
+        values = system.measures(q).get(e.name)
+        if (
+            values is not None
+            and e.law.measure_limit
+            and values.max() >= near * e.law.measure_limit
+        ):
+            found.append(f"{e.name} {e.law.measure_name} = {float(values.max()):.3f}")
+    if not found:
+        return ""
+    return (
+        f"; the last accepted step had {', '.join(found)}: the orbit has grown into the "
+        "clearance (a growing, self-excited motion?), which a shorter step does not cure"
+    )
+
+
 @dataclass(frozen=True)
 class NewmarkOptions:
     newton: str = "full"  # "full" (consistent tangent each iteration) | "modified"
@@ -327,7 +348,9 @@ class Newmark:
             why = (f"{fail.why}, also in {2**MAX_SUBDIVISIONS} sub-steps (the first failing one "
                    f"ends at t = {fail.t:.6g} s)")  # fmt: skip
             t1 = t + fac.dt
-            raise NewmarkDivergence(t1, prob.speed, fail.residual, fail.iterations, why) from None
+            raise NewmarkDivergence(
+                t1, prob.speed, fail.residual, fail.iterations, why + _near_limit(prob.system, q)
+            ) from None
 
     def _substep(self, prob, fac, t, q, v, a, g, g_prev, level):
         a0, a1, a2, a3, a4, a5 = fac.coefficients
