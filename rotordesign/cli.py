@@ -332,17 +332,23 @@ def _modal(args: argparse.Namespace) -> int:
               "(0 Hz, not listed; e.g. a pivot about the one stiff bearing)")  # fmt: skip
     print(f"  {'mode':>4} {'f_d [Hz]':>10} {'[rpm]':>10}  {'whirl':<9} {'zeta':>8} {'log dec':>8}")
     for i, m in enumerate(modes, 1):
-        print(f"  {i:4d} {m.hz:10.3f} {m.rpm:10.1f}  {m.whirl:<9} {m.damping_ratio:8.4f} "
-              f"{m.log_dec:8.4f}")  # fmt: skip
+        print(f"  {i:4d} {m.hz:10.3f} {m.rpm:10.1f}  {m.whirl:<9} {_f4(m.damping_ratio)} "
+              f"{_f4(m.log_dec)}")  # fmt: skip
     print(f"forward critical speeds in {lo:g} … {hi:g} rpm")
     for c in crit:
-        print(f"  {c.order:4d} {c.hz:10.3f} {c.rpm:10.1f}  {c.whirl:<9} {c.damping_ratio:8.4f} "
-              f"{c.log_dec:8.4f}")  # fmt: skip
+        print(f"  {c.order:4d} {c.hz:10.3f} {c.rpm:10.1f}  {c.whirl:<9} {_f4(c.damping_ratio)} "
+              f"{_f4(c.log_dec)}")  # fmt: skip
     for c in lost:
         print(f"     - not found near {c.undamped_rpm:.1f} rpm (undamped crossing): {c.reason}")
     if not crit and not lost:
         print("  none")
     return 0
+
+
+def _f4(x: float) -> str:
+    """x in the table's 4 decimals; round-off below them (an undamped mode's ζ of −1e-17)
+    prints as 0.0000, not −0.0000."""
+    return f"{round(x, 4) + 0.0:8.4f}"
 
 
 def _mode_record(m) -> dict:

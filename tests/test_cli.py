@@ -372,3 +372,12 @@ def test_output_piped_into_head_ends_quietly():
     err = proc.stderr.read().decode()
     assert proc.wait(timeout=120) == 0, err
     assert "Traceback" not in err and "BrokenPipe" not in err
+
+
+def test_modal_table_prints_no_negative_zero():
+    """An undamped mode's ζ of round-off size printed as −0.0000 (a new user's remark); a real
+    negative value keeps its sign. Reference: the printed strings."""
+    from rotordesign.cli import _f4
+
+    assert _f4(-1e-17) == "  0.0000" and _f4(-0.0) == "  0.0000"
+    assert _f4(-0.01234) == " -0.0123" and _f4(0.5) == "  0.5000"
