@@ -160,3 +160,29 @@ def test_peak_labels_of_curves_peaking_together_do_not_overlap():
         if log:
             lo, hi = ax.get_ylim()
             assert lo >= 1e-4 * 1e6 * max(a.max() for a in amps.values()) * (1 - 1e-9)
+
+
+def test_campbell_fades_heavily_damped_branches():
+    """A branch near its overdamped pair (ζ 0.97–0.999 on a new user's compressor) crossing the
+    1× line was drawn like a resonant one. Reference: the drawn lines' alpha and style per
+    branch of a Campbell result written by hand."""
+    from types import SimpleNamespace
+
+    from rotordesign.plots.modal_plots import plot_campbell
+
+    rpm = np.linspace(0, 6000, 7)
+    zeta = np.column_stack(
+        [np.full(7, 0.02), np.full(7, 0.98), np.r_[np.full(4, 0.01), -np.full(3, 0.01)]]
+    )
+    res = SimpleNamespace(rpm=rpm, hz=np.column_stack([np.full(7, 40.0), np.linspace(120, 10, 7),
+                                                       np.full(7, 80.0)]),  # fmt: skip
+                          damping_ratio=zeta, log_dec=2 * np.pi * zeta / np.sqrt(1 - zeta**2),
+                          branch_whirl=("forward", "forward", "backward"))  # fmt: skip
+    ax = plot_campbell(res).axes[0]
+    lines = {
+        round(float(np.mean(ln.get_ydata())), 3): ln for ln in ax.lines if len(ln.get_ydata()) > 1
+    }
+    assert lines[40.0].get_alpha() == 1.0 and lines[40.0].get_linestyle() == "-"
+    assert lines[65.0].get_alpha() == 0.35  # the heavily damped one, mean of 120 … 10 Hz
+    assert any(ln.get_linestyle() == "--" for ln in ax.lines)  # the unstable stretch
+    assert "heavily damped (ζ ≥ 0.5)" in [t.get_text() for t in ax.get_legend().get_texts()]

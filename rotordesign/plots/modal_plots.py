@@ -17,11 +17,16 @@ LOG_DEC_AXIS_MAX = 5.0  # ζ ≈ 0.62: heavier damping is beyond any stability q
 WHIRL_COLOURS = {"forward": "C0", "backward": "C3", "mixed": "0.5"}
 
 
+HEAVY_ZETA = 0.5  # a branch this damped (near its overdamped pair) is drawn faded: no resonance
+
+
 def _runs(flags: np.ndarray):
+    """(start, stop, value) of the runs of equal values, each run reaching the next's first
+    point (a continuous line)."""
     start = 0
     for i in range(1, len(flags) + 1):
         if i == len(flags) or flags[i] != flags[start]:
-            yield start, min(i + 1, len(flags)), bool(flags[start])
+            yield start, min(i + 1, len(flags)), flags[start]
             start = i
 
 
@@ -32,13 +37,17 @@ def plot_campbell(result, critical: Sequence = (), title: str = "") -> Figure:
     ax, low = fig.subplots(2, 1, sharex=True, height_ratios=(2.2, 1))
     rpm = result.rpm
     log_dec = result.log_dec
+    # per point: 0 stable, 1 unstable (dashed), 2 heavily damped (faded: it makes no peak)
+    kinds = np.where(
+        result.damping_ratio < 0, 1, np.where(result.damping_ratio >= HEAVY_ZETA, 2, 0)
+    )
+    styles = {0: ("-", 1.4, 1.0), 1: ("--", 1.4, 1.0), 2: ("-", 0.9, 0.35)}
     for b, whirl in enumerate(result.branch_whirl):
         colour = WHIRL_COLOURS.get(whirl, "0.5")
-        stable = result.damping_ratio[:, b] >= 0
-        for i, j, ok in _runs(stable):
-            style = "-" if ok else "--"
-            ax.plot(rpm[i:j], result.hz[i:j, b], style, color=colour, lw=1.4)
-            low.plot(rpm[i:j], log_dec[i:j, b], style, color=colour, lw=1.2)
+        for i, j, kind in _runs(kinds[:, b]):
+            style, lw, alpha = styles[int(kind)]
+            ax.plot(rpm[i:j], result.hz[i:j, b], style, color=colour, lw=lw, alpha=alpha)
+            low.plot(rpm[i:j], log_dec[i:j, b], style, color=colour, lw=lw - 0.2, alpha=alpha)
     ax.plot(rpm, rpm / 60, ":", color="k", lw=1.2, label="1× (synchronous)")
     for c in critical:
         ax.plot(c.rpm, c.hz, "o", ms=7, mfc="none", mec="k")
@@ -49,6 +58,8 @@ def plot_campbell(result, critical: Sequence = (), title: str = "") -> Figure:
             ax.plot([], [], "-", color=colour, label=f"{whirl} whirl")
     if np.any(result.damping_ratio < 0):
         ax.plot([], [], "k--", label="unstable (ζ < 0)")
+    if np.any(result.damping_ratio >= HEAVY_ZETA):
+        ax.plot([], [], "k-", lw=0.9, alpha=0.35, label=f"heavily damped (ζ ≥ {HEAVY_ZETA:g})")
     if critical:
         ax.plot([], [], "o", mfc="none", mec="k", label="forward critical speed")
     ax.set_xlim(rpm[0], rpm[-1])
