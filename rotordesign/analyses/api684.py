@@ -155,9 +155,13 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
     curves, criticals, extra = {}, [], {}
     unstable = []
     if "linear" in kinds:
-        curves["linear"], crit = _linear(ctx, full, rotor, excitation, probes, rpm, options)
+        from rotordesign.analyses.modal import modal_system
+
+        # the linear rotor (SFD / cubic left out or linearised, as modal): response and modes
+        lin = dataclasses.replace(modal_system(rotor, options.linearise), excitation=excitation)
+        curves["linear"], crit = _linear(ctx, lin, rotor, probes, rpm, options)
         criticals += crit
-        unstable = _unstable_modes(rotor, options, (lo, hi))
+        unstable = _unstable_modes(rotor, lin, (lo, hi))
         for m in unstable:
             ctx.progress(f"api684: linear rotor unstable at {m['rpm']:g} rpm: {m['whirl']} mode "
                          f"{m['hz']:.2f} Hz, log dec {m['log_dec']:.3f} < 0 (its unbalance "
@@ -221,13 +225,12 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
     return summary
 
 
-def _unstable_modes(rotor, options, operating) -> list[dict]:
-    """The modes with a negative log decrement of the linear rotor of the ``linear`` response
-    (its SFDs left out or linearised, as ``modal``) at the operating range's ends and middle: a
-    self-excited rotor (cross-coupled seals or bearings) has no steady unbalance response."""
-    from rotordesign.analyses.modal import modal_system, natural_frequencies
+def _unstable_modes(rotor, system, operating) -> list[dict]:
+    """The modes with a negative log decrement of the linear rotor ``system`` of the ``linear``
+    response at the operating range's ends and middle: a self-excited rotor (cross-coupled seals
+    or bearings) has no steady unbalance response."""
+    from rotordesign.analyses.modal import natural_frequencies
 
-    system = modal_system(rotor, linearise=options.linearise)
     out = []
     for rpm in sorted({operating[0], 0.5 * (operating[0] + operating[1]), operating[1]}):
         modes = natural_frequencies(rotor, rpm / RPM, n_modes=8, system=system)
@@ -254,13 +257,9 @@ def _excitation(excitation, model_me: float, total: float | None):
                                f_sin=scale * excitation.f_sin)  # fmt: skip
 
 
-def _linear(ctx, system, rotor, excitation, probes, rpm, options):
-    from rotordesign.linearise import linearised
-
-    if options.linearise:
-        lin = dataclasses.replace(linearised(system), excitation=excitation)
-    else:
-        lin = dataclasses.replace(system, nonlinear=(), excitation=excitation)
+def _linear(ctx, lin, rotor, probes, rpm, options):
+    """The ``linear`` response of the linear system ``lin`` (its excitation the test unbalance):
+    the amplitudes at the probes and the criticals judged."""
     from rotordesign.analyses.frequency_response import LinearSolves, orbit_axes
 
     P = np.hstack(list(probes.values()))

@@ -77,9 +77,9 @@ def _near_limit(system: SecondOrderSystem, q: np.ndarray, near: float = 0.9) -> 
     """A note for a failed step whose last accepted state had an element close to its validity
     limit (an SFD's ε near 1): the orbit grew into the clearance — e.g. a self-excited, unbounded
     motion — which a shorter step does not cure; '' otherwise."""
-    found = []
+    measures, found = system.measures(q), []
     for e in system.nonlinear:
-        values = system.measures(q).get(e.name)
+        values = measures.get(e.name)
         if (
             values is not None
             and e.law.measure_limit
