@@ -52,8 +52,14 @@ def numerically_singular(lu) -> bool:
     such a K is singular only to rounding (K z ≈ ε ‖K‖ for its rigid motion z), so SuperLU
     factors it without complaint — pivots ≈ 1e-18 ‖K‖ — and its solves are noise along z.
     """
+    return small_pivots(lu) > 0
+
+
+def small_pivots(lu) -> int:
+    """How many of a SuperLU factorisation's pivots |U_ii| are at most n ε max |U_jj| (the test
+    of :func:`numerically_singular`; for a K: its rigid-body motions)."""
     d = np.abs(lu.U.diagonal())
-    return bool(d.size) and float(d.min()) <= d.size * np.finfo(float).eps * float(d.max())
+    return int(np.count_nonzero(d <= d.size * np.finfo(float).eps * d.max())) if d.size else 0
 
 
 def rigid_shift(M, K) -> float:

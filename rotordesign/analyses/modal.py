@@ -263,8 +263,7 @@ def rigid_body_count(rotor_or_system: Rotor | SecondOrderSystem, speed: float = 
     K = sp.csc_matrix(system.stiffness(speed))
     n, eps = K.shape[0], np.finfo(float).eps
     try:
-        d = np.abs(spla.splu(K).U.diagonal())
-        return int(np.count_nonzero(d <= n * eps * d.max()))
+        return eigen.small_pivots(spla.splu(K))
     except RuntimeError:  # exactly singular
         w = la.eigvalsh(0.5 * (K + K.T).toarray())
         return int(np.count_nonzero(np.abs(w) <= n * eps * np.abs(w).max()))
