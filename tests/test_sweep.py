@@ -191,3 +191,15 @@ def test_time_and_sweep_analyses_write_results(tmp_path):
     peak = summary["peaks"]["up"]["s1"]
     assert max(back["up"][1]["s1"]) == pytest.approx(peak["amplitude_m"], rel=1e-6)
     assert (tmp_path / "s" / "sweep_s1.png").exists() and any("sweep" in s for s in lines)
+
+
+def test_sweep_speeds_read_back_in_rpm_as_given():
+    """A grid given in rpm reads back as given (a new user's case.json listed 3419.9999999999995
+    for 3420 rpm): reference, the rpm grid itself."""
+    from rotordesign.integrate.sweep import SweepResult
+
+    grid = np.linspace(3000.0, 3500.0, 26)
+    n = grid.size
+    res = SweepResult("up", grid * np.pi / 30, np.zeros((n, 1)), np.ones(n), np.ones(n, bool),
+                      np.ones(n))  # fmt: skip
+    assert res.rpm.tolist() == grid.tolist()

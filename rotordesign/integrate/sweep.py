@@ -58,7 +58,9 @@ class SweepResult:
 
     @property
     def rpm(self) -> np.ndarray:
-        return self.speeds * 30 / np.pi
+        """The speeds [rpm], to a micro-rpm: a grid given in rpm reads back as given (3420,
+        not 3419.9999999999995 from the round trip through rad/s)."""
+        return np.round(self.speeds * 30 / np.pi, 6)
 
     @property
     def hz(self) -> np.ndarray:
