@@ -274,3 +274,32 @@ def test_any_arpack_error_falls_back_to_the_dense_solver(monkeypatch, error):
     got = modal.natural_frequencies(rotor, 400.0, 4, method="sparse", constrained=pinned)
     assert [m.hz for m in got] == pytest.approx([m.hz for m in expected], rel=1e-12)
     assert [m.whirl for m in got] == [m.whirl for m in expected]
+
+
+def test_campbell_summary_row_and_csv_carry_criticals_and_log_decs(tmp_path):
+    """A Campbell study's summary.csv row and its printed line answer the linear design
+    question (critical speeds with their log decrements), and critical_speeds.csv has each
+    critical's log decrement (reference: δ = 2πζ/√(1 − ζ²) from the same row's ζ)."""
+    import csv
+    import json
+
+    from rotordesign.analyses import campbell
+    from rotordesign.analyses.base import AnalysisContext
+    from rotordesign.study.summary import case_row, format_rows
+
+    model = small_rotor(Damping("rayleigh", 1.0, 1e-5))
+    ctx = AnalysisContext(model, tmp_path, progress=lambda s: None, figures=False)
+    summary = campbell.run(ctx, campbell.Options(speed_range_rpm=(0.0, 30000.0), n_speeds=5))
+    crit = summary["critical_speeds"]
+    assert crit
+    row = case_row("base", {}, {"status": "done", "summary": json.loads(json.dumps(summary))})
+    assert row["critical_rpm"].split() == [f"{c['rpm']:.0f}" for c in crit]
+    assert row["critical_log_dec"].split() == [f"{c['log_dec']:.3g}" for c in crit]
+    assert float(row["min_log_dec"]) == pytest.approx(summary["min_log_dec"], rel=1e-5)
+    line = format_rows([row])[0]
+    assert f"critical speeds {row['critical_rpm'].split()[0]} rpm (δ " in line
+    with open(tmp_path / "critical_speeds.csv") as f:
+        table = list(csv.DictReader(f))
+    for r in table:
+        zeta = float(r["damping_ratio"])
+        assert float(r["log_dec"]) == pytest.approx(2 * np.pi * zeta / np.sqrt(1 - zeta**2), 1e-5)

@@ -2,10 +2,12 @@
 
 Writes ``campbell.csv`` (rpm, then per branch its damped frequency [Hz] and damping ratio, the
 column names carrying the branch's whirl), ``campbell_logdec.csv`` (rpm, the logarithmic
-decrement of each branch), ``critical_speeds.csv``, ``mode_shapes.csv`` (deflection lines along
-the shaft at each critical speed) and, with figures on, ``campbell.png`` (frequencies over speed
-and, below, the log decrements) and ``mode_shapes.png``. The summary lists the critical speeds
-and the modes at rest with their damping ratios and log decrements.
+decrement of each branch), ``critical_speeds.csv`` (with each critical's log decrement, and the
+undamped crossings whose damped critical was not found, with why), ``mode_shapes.csv``
+(deflection lines along the shaft at each critical speed) and, with figures on, ``campbell.png``
+(frequencies over speed and, below, the log decrements) and ``mode_shapes.png``. The summary
+lists the critical speeds and the modes at rest with their damping ratios and log decrements
+(summary.csv: ``critical_rpm``, ``critical_log_dec``, ``min_log_dec``).
 
 Bearings and seals tabulated over speed are taken at each speed. ``linearise: true`` includes
 each nonlinear element (SFD, cubic support) linearised about the static equilibrium at rest (the
@@ -91,7 +93,7 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     write_campbell(out / "campbell.csv", camp)
     write_log_dec(out / "campbell_logdec.csv", camp)
-    write_critical(out / "critical_speeds.csv", crit)
+    write_critical(out / "critical_speeds.csv", crit, lost)
 
     x = np.linspace(rotor.nodes[0], rotor.nodes[-1], options.shape_points)
     shapes = [(f"{c.order}: {c.rpm:.0f} rpm ({c.hz:.2f} Hz)", c.shape) for c in crit]
@@ -177,10 +179,16 @@ def write_log_dec(path: Path, camp) -> None:
             w.writerow([f"{rpm:.6g}"] + [f"{x:.6g}" for x in camp.log_dec[i]])
 
 
-def write_critical(path: Path, crit) -> None:
+def write_critical(path: Path, crit, lost=()) -> None:
+    """One row per critical speed found, with its log decrement; then one per undamped 1×
+    crossing whose damped critical was not found, with the reason in ``note``."""
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["order", "rpm", "hz", "whirl", "damping_ratio", "undamped_rpm"])
+        w.writerow(["order", "rpm", "hz", "whirl", "damping_ratio", "undamped_rpm", "log_dec",
+                    "note"])  # fmt: skip
         for c in crit:
             w.writerow([c.order, f"{c.rpm:.8g}", f"{c.hz:.8g}", c.whirl,
-                        f"{c.damping_ratio:.6g}", f"{c.undamped_rpm:.8g}"])  # fmt: skip
+                        f"{c.damping_ratio:.6g}", f"{c.undamped_rpm:.8g}", f"{c.log_dec:.6g}",
+                        ""])  # fmt: skip
+        for c in lost:
+            w.writerow(["", "", "", "", "", f"{c.undamped_rpm:.8g}", "", f"not found: {c.reason}"])

@@ -19,6 +19,10 @@ standard summary keys its analysis returned (:mod:`rotordesign.analyses.summary_
                                                 "left out" or "linearised" (when it has any)
     verdict                                     PASS / FAIL of an analysis that judges the
                                                 design (api684: every criterion met)
+    critical_rpm, critical_log_dec              campbell: the critical speeds found and their
+                                                log decrements (space-separated, in order)
+    min_log_dec                                 campbell: the smallest log decrement of the
+                                                branches over the speed range
 
 A case that did not finish has its status and reason and empty result columns. Written from the
 cases' ``case.json`` records, so it also covers the cases finished by earlier runs.
@@ -65,6 +69,12 @@ def case_row(case_id: str, values: dict, record: dict | None) -> dict[str, str]:
                                    for a, b in summary.get("bistable_rpm") or [])  # fmt: skip
     if summary.get("unstable_rpm"):  # hb: bands with no stable periodic response
         row["unstable_rpm"] = " ".join(f"{a:.0f}-{b:.0f}" for a, b in summary["unstable_rpm"])
+    crit = summary.get("critical_speeds")
+    if crit is not None:  # campbell: the answer of a linear design study
+        row["critical_rpm"] = " ".join(f"{c['rpm']:.0f}" for c in crit)
+        row["critical_log_dec"] = " ".join(f"{c['log_dec']:.3g}" for c in crit)
+    if isinstance(summary.get("min_log_dec"), float):
+        row["min_log_dec"] = _number(summary["min_log_dec"])
     return row
 
 
@@ -123,6 +133,11 @@ def format_rows(table: list[dict[str, str]]) -> list[str]:
         if r.get("jump_up_rpm") or r.get("jump_down_rpm"):
             parts.append(f"jumps up {r.get('jump_up_rpm') or '-'} / down "
                          f"{r.get('jump_down_rpm') or '-'} rpm")  # fmt: skip
+        if r.get("critical_rpm"):
+            crit = zip(r["critical_rpm"].split(), r["critical_log_dec"].split(), strict=True)
+            parts.append("critical speeds " + ", ".join(f"{w} rpm (δ {d})" for w, d in crit))
+        if r.get("min_log_dec"):
+            parts.append(f"min log dec {float(r['min_log_dec']):.3g}")
         if r.get("bistable_rpm"):
             parts.append(f"bistable {r['bistable_rpm']} rpm")
         if r.get("unstable_rpm"):
