@@ -203,3 +203,31 @@ def test_sweep_speeds_read_back_in_rpm_as_given():
     res = SweepResult("up", grid * np.pi / 30, np.zeros((n, 1)), np.ones(n), np.ones(n, bool),
                       np.ones(n))  # fmt: skip
     assert res.rpm.tolist() == grid.tolist()
+
+
+def test_an_unsettled_time_run_is_flagged_in_the_summary_row(tmp_path):
+    """A time run stopped before it settled (max_revolutions 3) says so in summary.csv and the
+    printed line (a new user read the peaks of unsettled runs as steady); a settled one does
+    not. Reference: the run's own per-speed ``converged`` flags."""
+    import json
+
+    from test_newmark import short_fe_rotor
+
+    from rotordesign.analyses import time_response
+    from rotordesign.analyses.base import AnalysisContext
+    from rotordesign.study.summary import case_row, format_rows
+
+    model = short_fe_rotor()
+    for revs, flagged in ((3, True), (400, False)):
+        ctx = AnalysisContext(model, tmp_path / str(revs), lambda s: None, False, ("disk",))
+        opts = time_response.Options(speeds_rpm=(2400.0,), steps_per_revolution=64, tol=1e-3,
+                                     max_revolutions=revs)  # fmt: skip
+        summary = json.loads(json.dumps(time_response.run(ctx, opts)))
+        assert summary["speeds"][0]["converged"] is not flagged
+        row = case_row("base", {}, {"status": "done", "summary": summary})
+        assert (row.get("not_settled_rpm") == "2400") is flagged
+        assert ("not settled at 2400 rpm" in format_rows([row])[0]) is flagged
+    sweep_summary = {"not_settled_rpm": {"up": [3420.0], "down": []}}
+    assert case_row("s", {}, {"status": "done", "summary": sweep_summary})["not_settled_rpm"] == (
+        "up: 3420"
+    )

@@ -150,6 +150,7 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
         "speeds": results,
         "integrator": options.integrator,
         "n_dof": system.n_dof,
+        "not_settled_rpm": [r["rpm"] for r in results if not r["converged"]],
         "time_s": time.perf_counter() - start,
         **standard_keys(results),
     }

@@ -19,6 +19,9 @@ standard summary keys its analysis returned (:mod:`rotordesign.analyses.summary_
                                                 "left out" or "linearised" (when it has any)
     verdict                                     PASS / FAIL of an analysis that judges the
                                                 design (api684: every criterion met)
+    not_settled_rpm                             time, sweep: speeds where the motion did not
+                                                settle (its peaks are of that motion, not a
+                                                steady state); a sweep's "up: …; down: …"
     critical_rpm, critical_log_dec              campbell: the critical speeds found and their
                                                 log decrements (space-separated, in order)
     min_log_dec                                 campbell: the smallest log decrement of the
@@ -69,6 +72,14 @@ def case_row(case_id: str, values: dict, record: dict | None) -> dict[str, str]:
                                    for a, b in summary.get("bistable_rpm") or [])  # fmt: skip
     if summary.get("unstable_rpm"):  # hb: bands with no stable periodic response
         row["unstable_rpm"] = " ".join(f"{a:.0f}-{b:.0f}" for a, b in summary["unstable_rpm"])
+    unsettled = summary.get("not_settled_rpm")
+    if isinstance(unsettled, dict):  # a sweep: per direction
+        unsettled = "; ".join(f"{d}: " + " ".join(f"{w:.0f}" for w in v)
+                              for d, v in unsettled.items() if v)  # fmt: skip
+    elif unsettled:
+        unsettled = " ".join(f"{w:.0f}" for w in unsettled)
+    if unsettled:
+        row["not_settled_rpm"] = unsettled
     crit = summary.get("critical_speeds")
     if crit is not None:  # campbell: the answer of a linear design study
         row["critical_rpm"] = " ".join(f"{c['rpm']:.0f}" for c in crit)
@@ -133,6 +144,8 @@ def format_rows(table: list[dict[str, str]]) -> list[str]:
         if r.get("jump_up_rpm") or r.get("jump_down_rpm"):
             parts.append(f"jumps up {r.get('jump_up_rpm') or '-'} / down "
                          f"{r.get('jump_down_rpm') or '-'} rpm")  # fmt: skip
+        if r.get("not_settled_rpm"):
+            parts.append(f"not settled at {r['not_settled_rpm']} rpm")
         if r.get("critical_rpm"):
             crit = zip(r["critical_rpm"].split(), r["critical_log_dec"].split(), strict=True)
             parts.append("critical speeds " + ", ".join(f"{w} rpm (δ {d})" for w, d in crit))
