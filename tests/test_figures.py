@@ -162,6 +162,39 @@ def test_peak_labels_of_curves_peaking_together_do_not_overlap():
             assert lo >= 1e-4 * 1e6 * max(a.max() for a in amps.values()) * (1 - 1e-9)
 
 
+def test_peak_labels_of_five_curves_at_one_speed_stay_inside_the_axes():
+    """Five locations peaking near one speed above a force panel (a new user's linear
+    unbalance figure: the labels stacked below the amplitude axes, one between the panels, and
+    the highest above them). Reference: the labels' drawn boxes against the axes' box and
+    pairwise."""
+    from types import SimpleNamespace
+
+    from rotordesign.plots.frc_plots import plot_frc
+
+    rpm = np.linspace(500.0, 12000.0, 601)
+    peak = lambda a, w: a * (rpm / w) ** 2 / np.sqrt((1 - (rpm / w) ** 2) ** 2 + 0.02)  # noqa: E731
+    tops = {"brgA": (29.9, 3203), "brgB": (0.465, 2998), "disk1": (39.7, 3193),
+            "disk2": (27.1, 3183), "disk3": (26.5, 3185)}  # fmt: skip
+    amps = {n: 1e-6 * peak(a, w) for n, (a, w) in tops.items()}
+    amps["disk3"] = amps["disk3"] + 1e-6 * peak(124.0, 9137.0)
+    peaks = {n: [SimpleNamespace(rpm=float(rpm[i]), amplitude=float(a[i]))
+                 for i in np.flatnonzero((a[1:-1] > a[:-2]) & (a[1:-1] > a[2:])) + 1]
+             for n, a in amps.items()}  # fmt: skip
+    forces = {"brgA": peak(60.0, 3200.0), "brgB": peak(1500.0, 10800.0)}
+    fig = plot_frc(rpm, amps, peaks, forces=forces)
+    FigureCanvasAgg(fig).draw()
+    renderer = fig.canvas.get_renderer()
+    ax = fig.axes[0]
+    frame = ax.get_window_extent(renderer)
+    boxes = [t.get_window_extent(renderer) for t in ax.texts]
+    assert len(boxes) == sum(len(v) for v in peaks.values()) >= 6
+    for i, b in enumerate(boxes):
+        assert frame.x0 - 1 <= b.x0 and b.x1 <= frame.x1 + 1, i
+        assert frame.y0 - 1 <= b.y0 and b.y1 <= frame.y1 + 1, i
+        for j in range(i + 1, len(boxes)):
+            assert not b.overlaps(boxes[j]), (i, j)
+
+
 def test_campbell_fades_heavily_damped_branches():
     """A branch near its overdamped pair (ζ 0.97–0.999 on a new user's compressor) crossing the
     1× line was drawn like a resonant one. Reference: the drawn lines' alpha and style per

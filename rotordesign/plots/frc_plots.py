@@ -52,13 +52,13 @@ def plot_frc(
         ax.set_yscale("log")
         ax.set_ylim(bottom=_log_floor(ax, amplitudes, 1e6))
     ax.set_xlim(float(rpm[0]), float(rpm[-1]))
-    _annotate_apart(ax, labels)
     ax.set_xlabel("" if forces else "spin speed [rpm]")
     ax.set_ylabel("amplitude (max orbit radius) [µm]")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     if title:
         ax.set_title(title)
+    _annotate_apart(ax, labels)  # last: placed in the axes as finally laid out
     return ax.figure
 
 
@@ -66,19 +66,39 @@ LABEL_BOX = (58.0, 19.0)  # a two-line peak label at fontsize 7 [points]: width,
 
 
 def _annotate_apart(ax, labels) -> None:
-    """Peak labels (x, y, text, colour) beside their markers, each moved down by a label's
-    height until it overlaps no label placed before it (peaks of two curves at one speed)."""
+    """Peak labels (x, y, text, colour) beside their markers, apart from each other and inside
+    the axes: each takes the first free place of right of its marker, then one label height
+    lower, higher, two lower, … and then the same left of it (five curves peaking at one speed
+    stacked their labels below the axes)."""
+    if not labels:
+        return
+    if ax.get_yscale() == "linear":  # room above the highest peak for its label
+        lo, hi = ax.get_ylim()
+        ax.set_ylim(lo, hi + 0.12 * (hi - lo))
+    ax.figure.draw_without_rendering()  # the layout engine's final axes box and limits
     to_points = 72.0 / ax.figure.dpi
+    (x0, y0), (x1, y1) = (np.asarray(c) * to_points for c in ax.get_window_extent().get_points())
     placed: list[tuple[float, float]] = []  # lower-left corners [points, display]
     w, h = LABEL_BOX
+    rows = [4.0 + sign * k * h for k in range(8) for sign in ((1,) if k == 0 else (-1, 1))]
     for x, y, text, colour in sorted(labels, key=lambda item: -item[1]):
         px, py = (v * to_points for v in ax.transData.transform((x, y)))
-        dy = 4.0
-        while any(abs(px + 5 - a) < w and abs(py + dy - b) < h for a, b in placed):
-            dy -= h
-        placed.append((px + 5, py + dy))
-        ax.annotate(text, (x, y), xytext=(5, dy), textcoords="offset points", fontsize=7,
-                    color=colour)  # fmt: skip
+        spots = [(dx, dy) for dx in (5.0, -5.0 - w) for dy in rows]
+        inside = [
+            (dx, dy)
+            for dx, dy in spots
+            if x0 <= px + dx and px + dx + w <= x1 and y0 <= py + dy and py + dy + h <= y1
+        ]
+        free = [
+            (dx, dy)
+            for dx, dy in inside
+            if not any(abs(px + dx - a) < w and abs(py + dy - b) < h for a, b in placed)
+        ]
+        dx, dy = (free or inside or spots)[0]
+        placed.append((px + dx, py + dy))
+        note = ax.annotate(text, (x, y), xytext=(dx, dy), textcoords="offset points",
+                           fontsize=7, color=colour, va="bottom")  # fmt: skip
+        note.set_in_layout(False)  # placed inside the axes: must not make the layout move them
 
 
 def _log_floor(ax, curves: Mapping[str, np.ndarray], scale: float) -> float:
