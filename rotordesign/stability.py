@@ -551,9 +551,28 @@ def floquet_mode(
     return complex(beta), np.concatenate([coef[-M:], coef[: M + 1]])
 
 
-def _sample_branch(evaluate, n_points: int, fold_indices, mode: str, per_segment: int) -> list:
-    """``evaluate(i)`` (a label) at every point or by segments between folds, bisecting where
-    two samples disagree; None at the folds (not evaluated)."""
+MAX_GAP = 8  # "segments": samples at most this many points apart where a multiplier is NEAR
+NEAR = 0.1  # ... the unit circle: ||μ| − 1| below this at either end of an interval
+CROSSING_SAFETY = 2.0  # a multiplier's path between two samples taken ≤ this × its chord
+
+
+def _sample_branch(
+    evaluate, n_points: int, fold_indices, mode: str, per_segment: int, spectrum=None,
+    tol: float = 1e-6,
+) -> list:  # fmt: skip
+    """``evaluate(i)`` (a label) at every point or by segments between folds; None at the folds
+    (not evaluated).
+
+    By segments: ``per_segment`` points in each stretch, then every interval between two
+    evaluated points is halved while their labels differ, or while ``spectrum(i)`` (the
+    multipliers, after ``evaluate(i)``) says a multiplier may have left and re-entered the
+    circle |μ| = 1 + tol in between (:func:`_may_cross`), or while it is longer than
+    ``MAX_GAP`` points and a multiplier at either end lies within ``NEAR`` of the circle (always,
+    without ``spectrum``). So a stretch where stability is lost and regained (a period-doubling
+    or Neimark–Sacker window between two samples) is found, and so is a second change between
+    two samples whose labels differ; a branch whose multipliers all stay well inside the circle
+    (a damped rotor away from its bifurcations) is settled by the first few.
+    """
     labels: list = [None] * n_points
     folds = sorted(set(int(i) for i in fold_indices))
     if mode == "all":
@@ -569,20 +588,48 @@ def _sample_branch(evaluate, n_points: int, fold_indices, mode: str, per_segment
             continue
         idx = sorted(set(np.linspace(first, last, max(per_segment, 2)).round().astype(int)))
         seen = {i: evaluate(i) for i in idx}
-        labels[idx[0]] = seen[idx[0]]
-        for a, b in zip(idx[:-1], idx[1:], strict=True):
-            lo_, hi_ = a, b
-            while seen[lo_] != seen[hi_] and hi_ - lo_ > 1:  # bisect to the switch
-                m = (lo_ + hi_) // 2
+        pending = list(zip(idx[:-1], idx[1:], strict=True))
+        while pending:
+            a, b = pending.pop()
+            if b - a < 2:
+                continue
+            if seen[a] != seen[b] or _unresolved(spectrum, a, b, tol):
+                m = (a + b) // 2
                 seen[m] = evaluate(m)
-                if seen[m] == seen[lo_]:
-                    lo_ = m
-                else:
-                    hi_ = m
-            labels[a : lo_ + 1] = [seen[a]] * (lo_ + 1 - a)
-            labels[hi_ : b + 1] = [seen[b]] * (b + 1 - hi_)
-            labels[lo_ + 1 : hi_] = [seen[a]] * (hi_ - lo_ - 1)  # empty unless the labels agreed
+                pending += [(a, m), (m, b)]
+        keys = sorted(seen)
+        for a, b in zip(keys[:-1], keys[1:], strict=True):
+            labels[a:b] = [seen[a]] * (b - a)  # labels agree where a gap is left (b − a > 1)
+        labels[keys[-1]] = seen[keys[-1]]
     return labels
+
+
+def _unresolved(spectrum, a: int, b: int, tol: float) -> bool:
+    """Whether the interval between the evaluated points a < b (equal labels) needs a sample
+    inside (:func:`_sample_branch`)."""
+    if spectrum is None:
+        return b - a > MAX_GAP
+    mu_a, mu_b = spectrum(a), spectrum(b)
+    if _may_cross(mu_a, mu_b, tol):
+        return True
+    near = min(np.min(np.abs(np.abs(mu) - 1.0), initial=np.inf) for mu in (mu_a, mu_b))
+    return b - a > MAX_GAP and near < NEAR
+
+
+def _may_cross(mu_a: np.ndarray, mu_b: np.ndarray, tol: float) -> bool:
+    """Whether some multiplier may have crossed the circle |μ| = 1 + tol (out and back, or an
+    odd number of times) between two points with these multipliers.
+
+    The moduli sorted in descending order are continuous along the branch; for the k-th to reach
+    the circle in between, it travels at least its distance from the circle at both ends. With
+    its path no longer than ``CROSSING_SAFETY`` × the change of the modulus between the ends,
+    that cannot happen unless the change is at least half the sum of those distances. Moduli,
+    not positions: a lightly damped multiplier that turns fast along the circle (its phase is
+    ω T, T = 2π/Ω) does not come nearer to it.
+    """
+    r = 1.0 + tol
+    ra, rb = -np.sort(-np.abs(mu_a)), -np.sort(-np.abs(mu_b))
+    return bool(np.any(CROSSING_SAFETY * np.abs(rb - ra) >= np.abs(ra - r) + np.abs(rb - r)))
 
 
 def _multipliers(phi: np.ndarray, speed: float) -> np.ndarray:
@@ -602,14 +649,17 @@ def label_branch(
     fold_indices: Sequence[int] = (),
     mode: str = "all",
     per_segment: int = 3,
+    spectrum: Callable[[int], np.ndarray] | None = None,
 ) -> np.ndarray:
     """Stable flag of every branch point; fold points are marginal and labelled unstable.
 
     ``mode="all"`` evaluates every point. ``mode="segments"`` evaluates ``per_segment`` points in
-    each stretch between folds (always the ones next to each fold) and, where two samples
-    disagree, bisects to the switch, so the labels are exact up to the bisection.
+    each stretch between folds (always the ones next to each fold), at most ``MAX_GAP`` apart,
+    and halves every interval where two samples disagree or, given ``spectrum(i)`` (the
+    multipliers of an evaluated point), where a multiplier may have crossed the unit circle and
+    come back (:func:`_sample_branch`), so the labels are exact up to the bisection.
     """
-    labels = _sample_branch(evaluate, n_points, fold_indices, mode, per_segment)
+    labels = _sample_branch(evaluate, n_points, fold_indices, mode, per_segment, spectrum)
     return np.array([bool(v) for v in labels], dtype=bool)
 
 
@@ -619,11 +669,12 @@ def count_branch(
     fold_indices: Sequence[int] = (),
     mode: str = "all",
     per_segment: int = 3,
+    spectrum: Callable[[int], np.ndarray] | None = None,
 ) -> np.ndarray:
     """Like :func:`label_branch` with ``evaluate(i)`` the number of unstable multipliers: the
     bisection then also finds a change on an unstable stretch (a second pair leaving the circle).
     Fold points get −1 (not evaluated)."""
-    labels = _sample_branch(evaluate, n_points, fold_indices, mode, per_segment)
+    labels = _sample_branch(evaluate, n_points, fold_indices, mode, per_segment, spectrum)
     return np.array([-1 if v is None else int(v) for v in labels], dtype=int)
 
 

@@ -1,14 +1,19 @@
 """Floquet multipliers: exact discrete values for linear systems, sparse = dense path, labelling."""
 
+from pathlib import Path
+
 import casadi as ca
 import numpy as np
 import pytest
 
 import rotordesign.stability as stab
+from rotordesign.bifurcations import PERIOD_DOUBLING
 from rotordesign.forces import cubic_support_law
 from rotordesign.hb import HarmonicBalance
-from rotordesign.stability import floquet_multipliers, is_stable, label_branch
+from rotordesign.stability import count_branch, floquet_multipliers, is_stable, label_branch
 from rotordesign.system import Excitation, ForceLaw, NonlinearElement, SecondOrderSystem
+
+DATA = Path(__file__).parent / "data"
 
 
 def _oscillator(m=2.0, c=0.3, k=50.0, nonlinear=()):
@@ -88,6 +93,60 @@ def test_label_branch_segments_bisects_to_a_switch():
     expected[60] = False
     assert np.array_equal(labels, expected)
     assert len(set(calls)) < 30
+
+
+def test_segments_find_a_window_between_the_first_samples():
+    """A period-doubling window of 6 of 141 points between the first three samples (0, 70, 140),
+    as on a new user's rotor: the labels alone agree at the samples, so only sampling at most
+    MAX_GAP apart finds it (the earlier sampling labelled the window stable)."""
+    truth = np.array([1 if 34 <= i <= 39 else 0 for i in range(141)])
+    labels = count_branch(lambda i: int(truth[i]), 141, (), mode="segments")
+    assert np.array_equal(labels, truth)
+
+
+def test_segments_use_the_multipliers_to_skip_or_refine():
+    """With the multipliers, a branch whose moduli stay well inside the circle is settled by the
+    first three samples, and one whose leading modulus rises to the circle and back between them
+    is refined until the window is found (reference: the labels of every point)."""
+    n = 141
+    calls = []
+
+    def evaluate(i):
+        calls.append(i)
+        return int(np.sum(np.abs(spectrum(i)) >= 1 + 1e-6))
+
+    spectrum = lambda i: np.array([0.6 + 0.001 * i, 0.3j])  # noqa: E731
+    assert np.array_equal(count_branch(evaluate, n, (), "segments", spectrum=spectrum), [0] * n)
+    assert sorted(set(calls)) == [0, 70, 140]
+    lead = 0.92 + 0.12 * np.exp(-(((np.arange(n) - 36.5) / 4.0) ** 2))  # > 1 at 33..40
+    spectrum = lambda i: np.array([-lead[i], 0.5 + 0.2j, 0.5 - 0.2j])  # noqa: E731
+    truth = (lead >= 1 + 1e-6).astype(int)
+    assert 4 <= truth.sum() <= 10
+    assert np.array_equal(count_branch(evaluate, n, (), "segments", spectrum=spectrum), truth)
+
+
+def test_segments_labels_match_every_point_on_a_period_doubling_rotor():
+    """End to end on a new user's rotor with gravity (tests/data/good/pd_window_rotor.yaml):
+    the default sampled stability gives exactly the labels of Floquet at every point (the
+    independent reference), period-doubling window 5400-6300 rpm included."""
+    from rotordesign.hb import HarmonicBalance, frc
+    from rotordesign.model.assembly import assemble, rotor_system
+    from rotordesign.model.yaml_io import load_model
+
+    model = load_model(DATA / "good/pd_window_rotor.yaml")
+    rotor = assemble(model)
+    system = rotor_system(model, rotor)
+    hb = HarmonicBalance(system, 7)
+    locs = {"brgA": rotor.support_placement("brgA")}
+    rng = (4500 * np.pi / 30, 9000 * np.pi / 30)
+    sampled = frc(system, rng, locs, hb=hb, stability="segments")
+    every = frc(system, rng, locs, hb=hb, stability="all")
+    assert np.array_equal(sampled.speeds, every.speeds)
+    assert np.array_equal(sampled.stable, every.stable)
+    rpm = sampled.speeds * 30 / np.pi
+    window = rpm[(rpm > 5000) & (rpm < 6600) & ~every.stable]
+    assert window.size >= 3 and 5300 < window.min() and window.max() < 6400
+    assert PERIOD_DOUBLING in {b.kind for b in sampled.bifurcations}
 
 
 def test_label_branch_rejects_unknown_mode():

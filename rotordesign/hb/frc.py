@@ -153,7 +153,7 @@ def frc(
             if value >= eps_limit:
                 return (
                     f"{name}: ε = {value:.4f} ≥ limit {eps_limit:g} at {w * RPM:.1f} rpm; "
-                    "branch stopped (raise C or eps_limit < 1)"
+                    "branch stopped (to go further: a larger C, or eps_limit nearer 1)"
                 )
         return None
 
@@ -298,7 +298,8 @@ def _describe(hb, branch: Branch, names, blocks, P, seen, hb_st, stability, x_sc
     if hb_st is None:
         stable = np.zeros(n, dtype=bool)
     else:  # bisect on the count, so a change on an unstable stretch is found too
-        stable = st.count_branch(unstable_count, n, fold_idx, mode=stability) == 0
+        spectrum = lambda i: floquet[i].multipliers  # noqa: E731 (set by unstable_count(i))
+        stable = st.count_branch(unstable_count, n, fold_idx, stability, spectrum=spectrum) == 0
 
     def amplitudes_at(x, w):
         if not names:

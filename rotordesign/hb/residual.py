@@ -234,9 +234,16 @@ class HarmonicBalance:
                     break
                 x, R = x + t * dx, R_new
             last = min(last, res)
+        where = (
+            "from rest and from the response with the nonlinear forces off"
+            if x0 is None
+            else ("from the given start")
+        )
         raise RuntimeError(
-            f"HB Newton did not converge at {speed * 30 / np.pi:.2f} rpm "
-            f"(best residual {last:.3g} m against tolerance {tol * scale:.3g} m)"
+            f"HB Newton did not converge at {speed * 30 / np.pi:.2f} rpm {where} (best residual "
+            f"{last:.3g} m against tolerance {tol * scale:.3g} m): start the speed range where "
+            "the orbit is small against the clearances (away from a critical speed), or with a "
+            "larger clearance or smaller unbalance"
         )
 
     # --- sensitivities for optimisers ------------------------------------------------------------
