@@ -303,3 +303,40 @@ def test_campbell_summary_row_and_csv_carry_criticals_and_log_decs(tmp_path):
     for r in table:
         zeta = float(r["damping_ratio"])
         assert float(r["log_dec"]) == pytest.approx(2 * np.pi * zeta / np.sqrt(1 - zeta**2), 1e-5)
+
+
+def test_campbell_with_an_operating_range_gives_separation_margins(tmp_path):
+    """With ``operating_range_rpm`` each critical gets its API 684 separation margin (reference:
+    the definitions by hand — % of the minimum operating speed below it, of the maximum above
+    it — and the required margin at AF = π/δ from api_checks.required_margin); the figure
+    shades the range; the summary row and line carry the margins."""
+    import json
+    import math
+
+    from rotordesign.analyses import campbell
+    from rotordesign.analyses.api_checks import required_margin
+    from rotordesign.analyses.base import AnalysisContext
+    from rotordesign.study.summary import case_row, format_rows
+
+    model = small_rotor(Damping("rayleigh", 1.0, 1e-5))
+    first = campbell.run(AnalysisContext(model, tmp_path / "a", lambda s: None, figures=False),
+                         campbell.Options(speed_range_rpm=(0.0, 30000.0), n_speeds=5))  # fmt: skip
+    n1 = first["critical_speeds"][0]["rpm"]
+    operating = (1.1 * n1, 1.3 * n1)  # the first critical 1/1.1 below its minimum
+    ctx = AnalysisContext(model, tmp_path / "b", lambda s: None)
+    opts = campbell.Options(speed_range_rpm=(0.0, 30000.0), n_speeds=5,
+                            operating_range_rpm=operating)  # fmt: skip
+    summary = json.loads(json.dumps(campbell.run(ctx, opts)))
+    m = summary["separation_margins"][0]
+    delta = summary["critical_speeds"][0]["log_dec"]
+    assert m["position"] == "below"
+    assert m["margin_pct"] == pytest.approx(100 * (operating[0] - n1) / operating[0], rel=1e-9)
+    assert m["af"] == pytest.approx(math.pi / delta, rel=1e-12)
+    assert m["required_pct"] == pytest.approx(required_margin(math.pi / delta, True))
+    assert m["passed"] == (m["margin_pct"] >= m["required_pct"])
+    row = case_row("base", {}, {"status": "done", "summary": summary})
+    assert row["separation_margin_pct"].split()[0] == f"{m['margin_pct']:.1f}"
+    assert "SM " in format_rows([row])[0]
+    assert (tmp_path / "b" / "campbell.png").exists()
+    with pytest.raises(ValueError):
+        campbell.Options(operating_range_rpm=(9000.0, 8000.0))

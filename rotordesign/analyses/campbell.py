@@ -19,6 +19,7 @@ without it they are left out, the rotor on its linear supports only.
 from __future__ import annotations
 
 import csv
+import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -39,11 +40,18 @@ class Options:
     damped_critical: bool = True  # damped branch crossings (brentq); False: undamped 1× roots
     shape_points: int = 201  # points along the shaft for the mode-shape lines
     linearise: bool = False  # include the SFDs and cubic supports linearised (static state)
+    # shaded in the figure; each critical's separation margin from it, against the API 684
+    # required margin at AF = π/δ (its modal log decrement)
+    operating_range_rpm: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         lo, hi = self.speed_range_rpm
         if not 0 <= lo < hi:
             raise ValueError(f"speed_range_rpm must be increasing and ≥ 0, got {lo}, {hi}")
+        if self.operating_range_rpm is not None:
+            a, b = self.operating_range_rpm
+            if not 0 < a < b:
+                raise ValueError(f"operating_range_rpm must be increasing and > 0, got {a}, {b}")
         if self.n_speeds < 2 or self.n_modes < 1 or self.n_critical < 0:
             raise ValueError("need n_speeds ≥ 2, n_modes ≥ 1 and n_critical ≥ 0")
 
@@ -111,13 +119,22 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
         from rotordesign.plots.modal_plots import plot_campbell, plot_mode_shapes
 
         told = f" ({modal.nonlinear_text(note)})" if nonlinear else ""
-        fig = plot_campbell(camp, crit, title=f"{ctx.model.name}: Campbell diagram{told}")
+        fig = plot_campbell(camp, crit, title=f"{ctx.model.name}: Campbell diagram{told}",
+                            operating_rpm=options.operating_range_rpm)  # fmt: skip
         fig.savefig(out / "campbell.png", dpi=120)
         sup = [(s.name, s.position) for s in ctx.model.supports]
         mas = [(m.name, m.position) for m in ctx.model.masses]
         fig = plot_mode_shapes(x, lines, sup, mas, title=f"{ctx.model.name}: mode shapes")
         fig.savefig(out / "mode_shapes.png", dpi=120)
     ctx.progress("campbell: critical speeds " + ", ".join(f"{c.rpm:.1f}" for c in crit) + " rpm")
+    margins = []
+    if options.operating_range_rpm is not None:
+        margins = [separation_margin(c.rpm, c.log_dec, options.operating_range_rpm) for c in crit]
+        for c, m in zip(crit, margins, strict=True):
+            verdict = "PASS" if m["passed"] else "FAIL"
+            ctx.progress(f"campbell: {c.rpm:.0f} rpm {m['position']} the operating range, "
+                         f"SM {m['margin_pct']:.1f} % (required {m['required_pct']:.1f} % at "
+                         f"AF = π/δ = {m['af']:.3g}): {verdict}")  # fmt: skip
     from rotordesign.analyses.summary_keys import standard
 
     return {
@@ -148,12 +165,34 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
             }  # fmt: skip
             for m in rest
         ],
+        "separation_margins": margins,
         "min_log_dec": float(np.nanmin(camp.log_dec)),
         "linearised": [e.name for e in system.linear if e.name.endswith(".linearised")],
         "branch_whirl": list(camp.branch_whirl),
         "n_dof": rotor.n_dof,
         "time_s": time.perf_counter() - start,
     }
+
+
+def separation_margin(rpm: float, log_dec: float, operating: tuple[float, float]) -> dict:
+    """A critical speed's separation margin from the operating range [%] (API 684: of the
+    minimum operating speed below it, of the maximum continuous speed above it; negative inside)
+    and the required one at the amplification factor AF = π/δ of its log decrement δ (the
+    standard's estimate from the damping; ∞ for δ ≤ 0)."""
+    from rotordesign.analyses.api_checks import required_margin
+
+    lo, hi = operating
+    af = math.pi / log_dec if log_dec > 0 else math.inf
+    if rpm < lo:
+        position, margin = "below", 100.0 * (lo - rpm) / lo
+    elif rpm > hi:
+        position, margin = "above", 100.0 * (rpm - hi) / hi
+    else:
+        position, margin = "inside", -100.0 * min(rpm - lo, hi - rpm) / lo
+    required = required_margin(af, position == "below")
+    passed = af < 2.5 if position == "inside" else margin >= required
+    return {"rpm": float(rpm), "af": float(af), "position": position, "margin_pct": margin,
+            "required_pct": required, "passed": bool(passed)}  # fmt: skip
 
 
 def write_campbell(path: Path, camp) -> None:

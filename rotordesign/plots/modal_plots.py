@@ -30,11 +30,17 @@ def _runs(flags: np.ndarray):
             start = i
 
 
-def plot_campbell(result, critical: Sequence = (), title: str = "") -> Figure:
+def plot_campbell(
+    result, critical: Sequence = (), title: str = "", operating_rpm: tuple | None = None
+) -> Figure:
     """``result``: :class:`rotordesign.analyses.modal.CampbellResult`; ``critical``: its
-    :class:`CriticalSpeed` list."""
+    :class:`CriticalSpeed` list; ``operating_rpm``: the operating range, shaded."""
     fig = Figure(figsize=(8, 7.4), layout="constrained")
     ax, low = fig.subplots(2, 1, sharex=True, height_ratios=(2.2, 1))
+    if operating_rpm is not None:
+        for a in (ax, low):
+            a.axvspan(*operating_rpm, color="0.85", alpha=0.6, lw=0, zorder=0)
+        ax.fill_between([], [], color="0.85", alpha=0.6, lw=0, label="operating range")
     rpm = result.rpm
     log_dec = result.log_dec
     # per point: 0 stable, 1 unstable (dashed), 2 heavily damped (faded: it makes no peak)

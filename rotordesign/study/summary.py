@@ -26,6 +26,9 @@ standard summary keys its analysis returned (:mod:`rotordesign.analyses.summary_
                                                 log decrements (space-separated, in order)
     min_log_dec                                 campbell: the smallest log decrement of the
                                                 branches over the speed range
+    separation_margin_pct, required_margin_pct  campbell with operating_range_rpm: each
+                                                critical's margin and the API 684 required one
+                                                (at AF = π/δ), in the order of critical_rpm
 
 A case that did not finish has its status and reason and empty result columns. Written from the
 cases' ``case.json`` records, so it also covers the cases finished by earlier runs.
@@ -84,6 +87,10 @@ def case_row(case_id: str, values: dict, record: dict | None) -> dict[str, str]:
     if crit is not None:  # campbell: the answer of a linear design study
         row["critical_rpm"] = " ".join(f"{c['rpm']:.0f}" for c in crit)
         row["critical_log_dec"] = " ".join(f"{c['log_dec']:.3g}" for c in crit)
+    margins = summary.get("separation_margins")
+    if margins:
+        row["separation_margin_pct"] = " ".join(f"{m['margin_pct']:.1f}" for m in margins)
+        row["required_margin_pct"] = " ".join(f"{m['required_pct']:.1f}" for m in margins)
     if isinstance(summary.get("min_log_dec"), float):
         row["min_log_dec"] = _number(summary["min_log_dec"])
     return row
@@ -149,6 +156,10 @@ def format_rows(table: list[dict[str, str]]) -> list[str]:
         if r.get("critical_rpm"):
             crit = zip(r["critical_rpm"].split(), r["critical_log_dec"].split(), strict=True)
             parts.append("critical speeds " + ", ".join(f"{w} rpm (δ {d})" for w, d in crit))
+        if r.get("separation_margin_pct"):
+            sm = zip(r["separation_margin_pct"].split(), r["required_margin_pct"].split(),
+                     strict=True)  # fmt: skip
+            parts.append("SM " + ", ".join(f"{a} % (required {b} %)" for a, b in sm))
         if r.get("min_log_dec"):
             parts.append(f"min log dec {float(r['min_log_dec']):.3g}")
         if r.get("bistable_rpm"):
