@@ -219,3 +219,25 @@ def test_campbell_fades_heavily_damped_branches():
     assert lines[65.0].get_alpha() == 0.35  # the heavily damped one, mean of 120 … 10 Hz
     assert any(ln.get_linestyle() == "--" for ln in ax.lines)  # the unstable stretch
     assert "heavily damped (ζ ≥ 0.5)" in [t.get_text() for t in ax.get_legend().get_texts()]
+
+
+def test_mean_position_figure_dashes_only_the_unstable_stretch():
+    """The mean-position figure drew the ε over the orbit dashed, which a new user read as
+    unstable; now dashes mean unstable there as in every branch figure. Reference: the drawn
+    lines' styles against the result's stable flags (a result written by hand)."""
+    from types import SimpleNamespace
+
+    from rotordesign.plots.static_plots import plot_mean_position
+
+    n = 9
+    stable = np.array([True] * 4 + [False] * 3 + [True] * 2)
+    res = SimpleNamespace(speeds=np.linspace(200.0, 500.0, n), eps_names=("s1.sfd",),
+                          eps_mean=np.full((n, 1), 0.4), eps=np.full((n, 1), 0.7),
+                          locations=("s1",), means=np.zeros((n, 1, 2)), stable=stable)  # fmt: skip
+    ax = plot_mean_position(res, {"s1.sfd": 0.5}, {}).axes[0]
+    drawn = [
+        (ln.get_linestyle(), len(ln.get_xdata()))
+        for ln in ax.lines
+        if len(ln.get_xdata()) and min(ln.get_xdata()) > 100.0
+    ]  # not the ε-at-rest line
+    assert sorted(drawn) == sorted([("-", 5), ("--", 4), ("-", 2)] * 2)  # runs share ends
