@@ -41,20 +41,20 @@ from rotordesign.model.config import Support as SupportConfig
 RPM = 30 / math.pi
 
 
-def single_dof_rotor(E: float = 2.1e18) -> RotorModel:
+def single_dof_rotor(E: float = 2.1e18, c_b: float = 150.0) -> RotorModel:
     shaft = Material(E, 1e-3)  # near rigid, near massless (1e-6 kg)
     return RotorModel(
         "sdof",
         (ShaftSection(0.6, 0.02, material=shaft),),
-        (SupportConfig("a", 0.0, 5e5, c_b=150.0), SupportConfig("b", 0.6, 5e5, c_b=150.0)),
+        (SupportConfig("a", 0.0, 5e5, c_b=c_b), SupportConfig("b", 0.6, 5e5, c_b=c_b)),
         (PointMass("disk", 0.3, 10.0, 0.05, 0.08),),
         (Unbalance("u", 0.3, 1e-4, phase=0.4),),
         mesh=MeshControl(0.1),
     )
 
 
-def hand_numbers(N_mc: float = 4200.0):
-    m, k, c = 10.0, 1e6, 300.0
+def hand_numbers(N_mc: float = 4200.0, c: float = 300.0):
+    m, k = 10.0, 1e6
     zeta = c / (2 * math.sqrt(k * m))
     U = 2 * 6350 * 10.0 / N_mc * 1e-6
     A = U / (2 * zeta * m * math.sqrt(1 - zeta**2))
@@ -106,6 +106,90 @@ def test_linear_check_on_the_case_worked_by_hand(tmp_path, n_min, passed):
     X = h["U"] * w**2 / abs(1e6 - 10 * w**2 + 300j * w)
     assert a["max_pp_m"] == pytest.approx(2 * X, rel=1e-5) and a["rpm"] == n_min
     assert a["limit_pp_m"] == pytest.approx(25.4e-6) and a["passed"]
+
+
+# A sharp resonance: the single-DOF rotor with ζ = 0.002 (c = 2ζ√(km) = 12.65 N s/m) has a
+# half-power band of 2ζ N_c = 12.08 rpm, narrower than a grid of 13.16 rpm; with the peak half
+# way between two samples (offset 0.5), both are below peak/√2 already (a new user's rotor: ζ ≈
+# 0.001, 601 speeds over 1000–9000 rpm; the half-power search crashed, "f(a) and f(b) must have
+# different signs"). Exact AF = 250.0 ≈ 1/(2ζ) = 250.
+SHARP_C = 2 * 0.002 * math.sqrt(1e6 * 10.0)
+
+
+def sdof_amplitude(rpm: float, U: float, c: float = SHARP_C) -> float:
+    w = rpm / RPM
+    return U * w**2 / abs(1e6 - 10.0 * w**2 + 1j * c * w)
+
+
+@pytest.mark.parametrize("offset", [0.0, 0.25, 0.5, 0.75])
+def test_half_power_points_of_a_resonance_sharper_than_the_grid(offset):
+    """The half-power search on the closed-form response, the peak ``offset`` grid spacings
+    past a sample: the exact half-power points and AF (the roots of the quadratic of
+    :func:`hand_numbers`) wherever the grid falls, whether or not a sample is above peak/√2."""
+    h = hand_numbers(c=SHARP_C)
+    assert h["AF"] == pytest.approx(1 / (2 * 0.002), rel=2 * 0.002)  # first order in ζ
+    step = 13.16
+    rpm = h["Nc"] + step * (np.arange(-150, 151) - offset)
+    amp = np.array([sdof_amplitude(r, h["U"]) for r in rpm])
+    assert np.sum(amp > h["A"] / math.sqrt(2)) <= 1  # at most one sample inside the band
+    hp = api.half_power(rpm, amp, h["Nc"], h["A"], refine=lambda r: sdof_amplitude(r, h["U"]))
+    # the root search stops at 1e-9 N: AF = N_c / (N₂ − N₁) to 2e-9 AF ≈ 5e-7
+    assert (hp.n1, hp.n2) == pytest.approx((h["N1"], h["N2"]), rel=1e-9)
+    assert hp.af == pytest.approx(h["AF"], rel=1e-6) and hp.note == ""
+
+
+def test_linear_check_of_a_resonance_sharper_than_the_grid(tmp_path):
+    """The API check of the ζ = 0.002 single-DOF rotor on 267 speeds over 1500–5000 rpm (13.16
+    rpm apart, the peak half way between two): the peak and its half-power points located
+    between the samples, the exact AF (reference: :func:`hand_numbers`)."""
+    h = hand_numbers(c=SHARP_C)
+    ctx = AnalysisContext(single_dof_rotor(c_b=SHARP_C / 2), tmp_path, lambda m: None, False,
+                          ("disk",))  # fmt: skip
+    opts = api684.Options((3800.0, 4200.0), (1500.0, 5000.0), n_speeds=267)
+    rpm = np.linspace(1500.0, 5000.0, 267)
+    i = np.searchsorted(rpm, h["Nc"])
+    assert (h["Nc"] - rpm[i - 1]) / (rpm[i] - rpm[i - 1]) == pytest.approx(0.5, abs=0.01)
+    (c,) = api684.run(ctx, opts)["criticals"]
+    assert c["rpm"] == pytest.approx(h["Nc"], rel=1e-4)
+    assert c["amplitude_pp_m"] == pytest.approx(2 * h["A"], rel=1e-6)
+    # the rotor's half-power points are the hand numbers' to 3e-7 (it is not quite the 1-DOF
+    # system: 1e-6 kg of shaft, a finite E), on 267 speeds as on 2667; AF = N_c / (N₂ − N₁)
+    # multiplies that by N_c / (N₂ − N₁) = 250: 3e-5
+    assert (c["n1_rpm"], c["n2_rpm"]) == pytest.approx((h["N1"], h["N2"]), rel=1e-6)
+    assert c["af"] == pytest.approx(h["AF"], rel=1e-4)
+    assert c["position"] == "below" and c["required_pct"] == 16.0 and c["passed"]
+
+
+def test_half_power_point_in_a_valley_between_two_grid_samples():
+    """Two sharp resonances 20 rpm apart on an 18 rpm grid: the samples 3002 and 3020 rpm, next
+    to each top, stay above peak/√2 (and rise: a second peak, on the grid), the valley between
+    them dips below it. With the response to refine on, the valley is searched and the crossing
+    found; the grid alone sees a second peak (no half-power point). Reference: the moduli of two
+    resonances |1 / (1 + i (N − N_k) / w)| added, the crossings of peak/√2 bracketed on a 0.01
+    rpm grid and found by brentq."""
+    from scipy.optimize import brentq, minimize_scalar
+
+    def f(r):
+        return abs(1 / (1 + 1j * (r - 3000.0) / 3.0)) + 0.95 * abs(
+            1 / (1 + 1j * (r - 3020.0) / 3.0)
+        )
+
+    rpm = 3002.0 + 18.0 * np.arange(-10, 11)
+    amp = np.array([f(r) for r in rpm])
+    top = minimize_scalar(lambda r: -f(r), bounds=(2995.0, 3005.0), method="bounded",
+                          options={"xatol": 1e-9})  # fmt: skip
+    peak_rpm, peak = float(top.x), float(-top.fun)
+    level = peak / math.sqrt(2)
+    fine = np.arange(2980.0, 3015.0, 0.01)
+    crossings = np.flatnonzero(np.diff(np.sign(np.array([f(r) for r in fine]) - level)))
+    assert len(crossings) == 2
+    n1, n2 = (brentq(lambda r: f(r) - level, fine[k], fine[k + 1], xtol=1e-12)
+              for k in crossings)  # fmt: skip
+    assert f(3002.0) > level and f(3020.0) > f(3002.0) and 3002.0 < n2 < 3020.0
+    hp = api.half_power(rpm, amp, peak_rpm, peak, refine=f)
+    assert (hp.n1, hp.n2) == pytest.approx((n1, n2), rel=1e-9) and hp.note == ""
+    grid_only = api.half_power(rpm, amp, peak_rpm, peak)
+    assert grid_only.n2 is None and "rises into another peak" in grid_only.note
 
 
 def test_a_critical_above_the_range_and_one_inside_it(tmp_path):

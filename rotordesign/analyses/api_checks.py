@@ -67,24 +67,35 @@ def half_power(
     refine: Callable[[float], float] | None = None,
 ) -> HalfPower:  # fmt: skip
     """Half-power points of the peak (``peak_rpm``, ``peak``) of the curve (``rpm`` increasing,
-    ``amp``): walking down each flank from the peak to the first crossing of peak/√2, then the
-    crossing refined — by ``refine(rpm) -> amplitude`` (a root search on the exact response,
-    linear rotors) or linear interpolation. A flank that turns up again (a neighbouring peak)
-    before crossing, or runs out of the range, has no half-power point."""
+    ``amp`` its samples): walking down each flank from the peak itself — not from the grid point
+    nearest to it: a sharp resonance (half-power band narrower than the grid spacing) is below
+    peak/√2 at its neighbouring grid points already — to the first sample below peak/√2, then
+    the crossing between that sample and the last one above (or the peak) refined by
+    ``refine(rpm) -> amplitude`` (a root search on the exact response, linear rotors; ``amp``
+    must be its values on the grid) or by linear interpolation. A flank that turns up again (a
+    neighbouring peak) before crossing, or runs out of the range, has no half-power point; with
+    ``refine`` the valley between two grid samples is searched first, and a valley below
+    peak/√2 that the grid stepped over is a crossing."""
     level = peak / math.sqrt(2.0)
-    i0 = int(np.argmin(np.abs(rpm - peak_rpm)))
     points, notes = [], []
-    for step, side in ((-1, "lower"), (1, "upper")):
-        i, found = i0, None
-        while 0 <= i + step < len(rpm):
-            j = i + step
-            if amp[j] < level:
-                found = _crossing(rpm[i], rpm[j], amp[i], amp[j], level, refine)
+    for side, order in (
+        ("lower", range(int(np.searchsorted(rpm, peak_rpm, "left")) - 1, -1, -1)),
+        ("upper", range(int(np.searchsorted(rpm, peak_rpm, "right")), len(rpm))),
+    ):
+        walked = [(float(peak_rpm), float(peak))]  # the peak, then the samples above the level
+        found = None
+        for j in order:
+            r, a = float(rpm[j]), float(amp[j])
+            if a < level:
+                found = _crossing(*walked[-1], r, a, level, refine)
                 break
-            if amp[j] > amp[i] and amp[i] < 0.999 * peak:  # a valley above the level
-                notes.append(f"the {side} flank rises into another peak above peak/√2")
+            if a > walked[-1][1] and walked[-1][1] < 0.999 * peak:  # a valley on the grid
+                # (not at the peak: walked[-2] exists), above the level at the samples
+                found = _valley_crossing(walked[-2], walked[-1], r, level, refine)
+                if found is None:
+                    notes.append(f"the {side} flank rises into another peak above peak/√2")
                 break
-            i = j
+            walked.append((r, a))
         else:
             notes.append(f"the {side} flank stays above peak/√2 to the end of the range")
         points.append(found)
@@ -93,13 +104,36 @@ def half_power(
     return HalfPower(n1, n2, af, "; ".join(notes))
 
 
-def _crossing(r0, r1, a0, a1, level, refine) -> float:
-    """Speed between r0 (above level) and r1 (below) where the amplitude is ``level``."""
+def _crossing(r0, a0, r1, a1, level, refine) -> float:
+    """Speed between r0 (amplitude a0 ≥ level) and r1 (a1 < level) where the amplitude is
+    ``level``."""
     if refine is None:
         return float(r0 + (level - a0) * (r1 - r0) / (a1 - a0))
     from scipy.optimize import brentq
 
     return float(brentq(lambda r: refine(r) - level, r0, r1, xtol=1e-9 * abs(r0)))
+
+
+def _valley_crossing(before, low, r_up, level, refine) -> float | None:
+    """The walk down a flank reached ``low`` (rpm, amplitude), above ``level``, and the next
+    sample ``r_up`` is higher: the valley's minimum lies between ``before`` (the point walked
+    before ``low``) and ``r_up``. With ``refine``, that minimum is found; below the level, the
+    flank crosses it between the last walked point on the peak's side of the minimum and the
+    minimum. None: no crossing (or no ``refine`` to look between the samples)."""
+    if refine is None:
+        return None
+    from scipy.optimize import minimize_scalar
+
+    lo, hi = sorted((before[0], r_up))
+    res = minimize_scalar(refine, bounds=(lo, hi), method="bounded",
+                          options={"xatol": 1e-9 * hi})  # fmt: skip
+    r_min, a_min = float(res.x), float(res.fun)
+    if not a_min < level:
+        return None
+    # the walked point on the peak's side of the minimum: ``before`` if the minimum lies between
+    # it and ``low``, else ``low``
+    start = before if (before[0] - r_min) * (low[0] - r_min) < 0 else low
+    return _crossing(*start, r_min, a_min, level, refine)
 
 
 @dataclass(frozen=True)
