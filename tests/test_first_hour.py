@@ -85,6 +85,48 @@ def test_rest_error_names_the_override_and_the_grid_case(tmp_path):
     )
 
 
+def test_overrides_invalid_at_rest_alone_that_every_grid_case_makes_valid(tmp_path, capsys):
+    """The overrides are no case: a grid that sets model fields is judged case by case (a new
+    user's study, gravity and k_b as overrides and C on the grid, was refused as "ε at rest =
+    1.41 ≥ 1 … C = 100 µm (set by …: overrides)", the file's C that no case runs). Reference:
+    each support carries W / 2 (two supports: statically determinate), k_b = 2e5 at s1 sags
+    W / 4e5 = 241.9 µm there: ε = 1.21 at the file's C = 200 µm, 0.806 and 0.605 at the grid's
+    300 and 400 µm (R = 50 µm: C/R plausible, no warning)."""
+    from rotordesign.model.rest import rest_states
+
+    _gravity_rotor(tmp_path)
+    sag = WEIGHT / 4e5
+    study = tmp_path / "s.yaml"
+
+    def write(C: str, overrides: str = "{supports.s1.k_b: 2.0e5, supports.s1.sfd.R: 0.05}"):
+        study.write_text(f"study: s\nmodel: rotor.yaml\noverrides: {overrides}\n"
+                         f"grid: {{product: {{supports.s1.sfd.C: [{C}]}}}}\n"
+                         "analysis: {type: unbalance}\n")  # fmt: skip
+
+    write("3.0e-4, 4.0e-4")
+    s = load_study(study)
+    eps = [rest_states(c.model)[0].eps for c in s.cases]
+    assert eps == pytest.approx([sag / 3e-4, sag / 4e-4], rel=1e-9)
+    assert s.model_case == "C=0.0003" and s.model is s.cases[0].model  # no case runs the base
+    assert main(["check", str(study)]) == 0
+    assert capsys.readouterr().out.endswith(f"{study}: OK\n")
+    # one case on its housing: refused, that case named (and the overrides that made it so)
+    write("3.0e-4, 2.2e-4")
+    assert main(["check", str(study)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: {tmp_path / 'rotor.yaml'}: supports.s1.sfd: ε at rest = "
+                          f"{sag / 2.2e-4:.3g} ≥ 1")  # fmt: skip
+    assert err.endswith(f"(set by {study}: overrides, in grid case C=0.00022)\n")
+    assert err.count("\n") == 1 and "Traceback" not in err
+    # without the overrides the file's k_b = 5e5 sags W / 1e6 = 96.8 µm: valid at the file's C,
+    # on the housing at a grid value of 90 µm: the grid case alone is to blame
+    write("9.0e-5, 2.0e-4", overrides="{}")
+    with pytest.raises(InputError) as e:
+        load_study(study)
+    assert f"ε at rest = {WEIGHT / 1e6 / 9e-5:.3g} ≥ 1" in e.value.reason
+    assert e.value.reason.endswith(f"(set by {study}: grid case C=9e-05)")
+
+
 def test_a_rotor_its_supports_cannot_hold_is_an_error_not_a_huge_sag():
     """Was `check ... OK` and ε = 2.9e11 (a 1e7 m sag) in `modal --linearise`."""
     for name in ("gravity_not_held", "gravity_on_a_pivot"):

@@ -14,7 +14,7 @@ import itertools
 import json
 import os
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from types import ModuleType
 from typing import Any
@@ -58,12 +58,16 @@ class Study:
     description: str
     model_path: Path
     model_data: dict[str, Any]  # the model mapping after overrides (before the grid)
-    model: RotorModel  # the model after overrides (before the grid)
+    # the model after overrides (before the grid); where that alone is invalid (ε at rest ≥ 1,
+    # say) but the grid sets model fields making every case valid, the first case's model
+    model: RotorModel
     analysis_type: str
     options: Any  # the analysis module's Options instance
     outputs: Outputs
     cases: tuple[Case, ...]
     raw: dict[str, Any]  # the study mapping as read, for the manifest
+    model_case: str = ""  # the case whose model is ``model`` ("": the model after overrides)
+    model_error: InputError | None = None  # why the model after overrides alone is invalid
 
 
 def is_study_mapping(data: Any) -> bool:
@@ -116,7 +120,16 @@ def load_study(path: str | Path) -> Study:
     if is_study_mapping(model_raw):
         raise InputError(f, "model", f"{str(model_path)!r} is a study file, not a model")
     model_data = apply_overrides(model_raw, overrides, f, "overrides")
-    model = _build(model_raw, model_path, f, overrides, "")  # = model_data; names overrides
+    model_error = None
+    try:
+        model = _build(model_raw, model_path, f, overrides, "")  # = model_data; names overrides
+    except InputError as e:
+        # a grid that sets model fields builds every case from model_data and that case's values:
+        # the model after overrides alone is run by no case, and is not judged — each case is
+        # (e.g. gravity and k_b as overrides, C on the grid: ε at rest is each C's)
+        if not _grid_sets_model(raw.get("grid")):
+            raise
+        model, model_error = None, e
     analysis = _mapping(raw["analysis"], f, "analysis")
     if "type" not in analysis:
         raise InputError(f, "analysis.type", "missing (required field)")
@@ -125,20 +138,22 @@ def load_study(path: str | Path) -> Study:
     fields = {k: v for k, v in analysis.items() if k != "type"}
     options = from_mapping(module.Options, fields, f, "analysis")
     outputs = from_mapping(Outputs, raw.get("outputs"), f, "outputs")
-    names = {s.name for s in model.supports} | {m.name for m in model.masses}
-    for i, node in enumerate(outputs.nodes):
-        if node not in names:
-            have = ", ".join(sorted(names))
-            raise InputError(f, join("outputs.nodes", i), f"no support or mass {node!r} ({have})")
+    if model is not None:
+        _check_nodes(outputs, model, f)
     zipped = set(_mapping(_mapping(raw.get("grid"), f, "grid").get("zip"), f, "grid.zip"))
+    blame = _RestBlame(model_raw, model_path, f, overrides, base_valid=model is not None)
     cases = []
     for case_id, values in expand_grid(raw.get("grid"), f):
         on_model = {k: v for k, v in values.items() if not k.startswith(ANALYSIS_PREFIX)}
         on_options = {k[len(ANALYSIS_PREFIX) :]: v for k, v in values.items() if k not in on_model}
-        case_model = _build(model_data, model_path, f, on_model, case_id, overrides, zipped)
+        case_model = _build(model_data, model_path, f, on_model, case_id, overrides, zipped, blame)
         case_options = _case_options(module, fields, on_options, f, case_id)
         _check_against_model(module, case_options, case_model, f, case_id if values else "")
         cases.append(Case(case_id, values, case_model, case_options))
+    model_case = ""
+    if model is None:  # every case valid, the model after overrides alone not: stand in for it
+        model, model_case = cases[0].model, cases[0].case_id
+        _check_nodes(outputs, model, f)
     return Study(
         name=name,
         source=path,
@@ -151,6 +166,8 @@ def load_study(path: str | Path) -> Study:
         outputs=outputs,
         cases=tuple(cases),
         raw=raw,
+        model_case=model_case,
+        model_error=model_error,
     )
 
 
@@ -169,7 +186,8 @@ def study_warnings(study: Study, limit: int = 10) -> list[str]:
             f"{study.source}: grid: {len(study.cases)} cases, each a full "
             f"{study.analysis_type!r} analysis: a large run (try a coarser grid first)"
         )
-    seen = dict.fromkeys(plausibility_warnings(study.model, study.model_data))
+    base = [] if study.model_case else plausibility_warnings(study.model, study.model_data)
+    seen = dict.fromkeys(base)  # a case's model standing in for it: warned as that case
     for case in study.cases:
         for line in plausibility_warnings(case.model, study.model_data):
             if line not in seen and line + f" (grid case {case.case_id})" not in seen:
@@ -237,10 +255,53 @@ def _fmt(value: Any) -> str:
     return f"{value:.12g}" if isinstance(value, float) else str(value)
 
 
+def _grid_sets_model(grid: Any) -> bool:
+    """Whether ``grid`` (as written; its errors are reported when it is expanded) has a path
+    into the model, not only ``analysis.`` ones."""
+    if not isinstance(grid, dict):
+        return False
+    paths = [k for part in ("product", "zip") if isinstance(grid.get(part), dict)
+             for k in grid[part]]  # fmt: skip
+    return any(not str(k).startswith(ANALYSIS_PREFIX) for k in paths)
+
+
+def _check_nodes(outputs: Outputs, model: RotorModel, file: str) -> None:
+    names = {s.name for s in model.supports} | {m.name for m in model.masses}
+    for i, node in enumerate(outputs.nodes):
+        if node not in names:
+            have = ", ".join(sorted(names))
+            raise InputError(
+                file, join("outputs.nodes", i), f"no support or mass {node!r} ({have})"
+            )
+
+
+@dataclass
+class _RestBlame:
+    """Who made a grid case's rest state invalid (ε at rest ≥ 1, not held): the grid case, or
+    the overrides in that case (when the model after overrides alone is invalid too), or — the
+    model file itself invalid at rest — nobody in the study; the case is named either way."""
+
+    model_raw: Any  # the model file's mapping
+    model_path: Path
+    study_file: str
+    overrides: dict
+    base_valid: bool  # the model after overrides alone is valid
+    _raw_fails: bool | None = field(default=None, init=False, repr=False)  # computed once
+
+    def __call__(self, case_id: str) -> str:
+        if self._raw_fails is None:
+            self._raw_fails = _fails(self.model_raw, self.model_path)
+        if self._raw_fails:
+            return f" (grid case {case_id})"
+        how = "grid case" if self.base_valid or not self.overrides else "overrides, in grid case"
+        return f" (set by {self.study_file}: {how} {case_id})"
+
+
 def _build(
-    data, model_path: Path, study_file: str, values, case_id, base=(), zipped=()
+    data, model_path: Path, study_file: str, values, case_id, base=(), zipped=(), blame=None
 ) -> RotorModel:
-    """Apply ``values`` and validate; a model error says which study setting caused it."""
+    """Apply ``values`` and validate; a model error says which study setting caused it (a grid
+    case's rest state: ``blame(case_id)``)."""
     base_data = data
     for key, value in values.items():
         where = "overrides" if not case_id else "grid.zip" if key in zipped else "grid.product"
@@ -248,6 +309,8 @@ def _build(
     try:
         return model_from_mapping(data, str(model_path))
     except RestError as e:  # the numbers together (load, stiffness, C): who changed them?
+        if case_id and values and blame is not None:
+            raise InputError(e.file, e.path, e.reason + blame(case_id)) from None
         if not values or _fails(base_data, model_path):
             raise
         how = f"grid case {case_id}" if case_id else "overrides"
