@@ -183,17 +183,25 @@ def _load_any(path: str):
 
 
 def _check(args: argparse.Namespace) -> int:
+    from rotordesign.model.assembly import assemble
     from rotordesign.model.plausibility import plausibility_warnings
     from rotordesign.strict_yaml import read_yaml
-    from rotordesign.study.schema import study_warnings
+    from rotordesign.study.schema import ANALYSIS_PREFIX, study_warnings
 
     study, model = _load_any(args.file)
-    for line in model_summary(model):
+    # a grid setting model fields (C, k_b, the load, ...): each case's SFDs rest where its own
+    # numbers put them, printed under the case, not the model's after overrides (no case's)
+    per_case = study is not None and any(
+        not k.startswith(ANALYSIS_PREFIX) for c in study.cases for k in c.values
+    )
+    for line in model_summary(model, rest=not per_case):
         print(line)
     if study is not None:
         print(f"study:     {study.name} ({len(study.cases)} cases), analysis {study.analysis_type}")
         for case in study.cases[:10]:
             print(f"  case {case.case_id}")
+            for line in _rest_lines(case.model, assemble(case.model)) if per_case else []:
+                print(f"    {line}")
         if len(study.cases) > 10:
             print(f"  ... and {len(study.cases) - 10} more")
     if study is not None:
@@ -206,7 +214,8 @@ def _check(args: argparse.Namespace) -> int:
     return 0
 
 
-def model_summary(model) -> list[str]:
+def model_summary(model, rest: bool = True) -> list[str]:
+    """The lines ``check`` prints about a model (``rest``: with each SFD's ε at rest)."""
     from rotordesign.model.assembly import assemble
     from rotordesign.model.plausibility import total_mass
 
@@ -219,7 +228,7 @@ def model_summary(model) -> list[str]:
     return [
         *_summary_head(model, rotor, total, shaft, points, sup),
         *_held_lines(model),
-        *_rest_lines(model, rotor),
+        *(_rest_lines(model, rotor) if rest else []),
     ]
 
 
@@ -288,7 +297,9 @@ def _modal(args: argparse.Namespace) -> int:
     lo, hi = args.range
     if not 0 <= lo < hi:
         raise InputError("--range", "", f"expected 0 ≤ MIN < MAX [rpm], got {lo:g} {hi:g}")
-    _, model = _load_any(args.model)  # a model, or a study's model after its overrides
+    study, model = _load_any(args.model)  # a model, or a study's model after its overrides
+    if study is not None and study.model_error is not None:
+        raise study.model_error  # invalid alone (its grid cases valid): no model to analyse
     rotor = assemble(model)
     system = modal_system(rotor, linearise=args.linearise)
     speed = args.speed * math.pi / 30.0

@@ -109,7 +109,18 @@ def test_overrides_invalid_at_rest_alone_that_every_grid_case_makes_valid(tmp_pa
     assert eps == pytest.approx([sag / 3e-4, sag / 4e-4], rel=1e-9)
     assert s.model_case == "C=0.0003" and s.model is s.cases[0].model  # no case runs the base
     assert main(["check", str(study)]) == 0
-    assert capsys.readouterr().out.endswith(f"{study}: OK\n")
+    out = capsys.readouterr().out
+    assert out.endswith(f"{study}: OK\n")
+    # ε at rest printed per case (was: the model after overrides only, which no case runs)
+    assert "\nSFD rest:" not in out
+    for C in (3e-4, 4e-4):
+        line = (f"SFD rest:  s1 ε = {sag / C:.3g} (axis; journal {sag * 1e6:.4g} µm off the "
+                f"undeflected axis, C = {C * 1e6:.4g} µm)")  # fmt: skip
+        assert f"  case C={C:g}\n    {line}\n" in out
+    # modal analyses the model after overrides, invalid alone: refused as before, exit 2
+    assert main(["modal", str(study)]) == 2
+    err = capsys.readouterr().err
+    assert f"ε at rest = {sag / 2e-4:.3g} ≥ 1" in err and err.endswith(f"{study}: overrides)\n")
     # one case on its housing: refused, that case named (and the overrides that made it so)
     write("3.0e-4, 2.2e-4")
     assert main(["check", str(study)]) == 2
