@@ -325,3 +325,23 @@ def test_a_self_excited_linear_rotor_fails_the_check(tmp_path):
     assert worst < 0
     for mode in s["linear_unstable_modes"]:  # the rigid disk: no speed dependence (no J_p Ω)
         assert mode["log_dec"] == pytest.approx(worst, rel=2e-3)
+
+
+def test_a_broad_hump_takes_its_af_from_the_log_decrement(tmp_path):
+    """A heavily damped critical (the single-DOF rotor at ζ = 0.45: its response peaks at
+    1.244 U/m and tends to U/m, so the upper flank never falls to peak/√2) has no half-power AF;
+    it was judged at AF → ∞ and failed a 16 % margin (a new user's SFD rotor, ζ ≈ 0.4). Now AF =
+    π/δ of the mode (reference: the closed form √(1 − ζ²)/(2ζ) = 0.992): critically damped, no
+    margin required."""
+    zeta = 0.45
+    c = 2 * zeta * math.sqrt(1e6 * 10.0)
+    # a stiff shaft, not the near-rigid one: modal analysis takes 2.1e18 for a rigid body
+    model = single_dof_rotor(E=2.1e15, c_b=c / 2)
+    ctx = AnalysisContext(model, tmp_path, lambda m: None, False, ("disk",))
+    s = api684.run(ctx, api684.Options((4500.0, 6000.0), (1500.0, 9000.0), n_speeds=301))
+    (crit,) = s["criticals"]
+    assert crit["rpm"] == pytest.approx(math.sqrt(1e5 / (1 - 2 * zeta**2)) * RPM, rel=1e-3)
+    assert crit["position"] == "below" and crit["margin_pct"] < 16.0
+    assert crit["af"] == pytest.approx(math.sqrt(1 - zeta**2) / (2 * zeta), rel=1e-3)
+    assert crit["required_pct"] == 0.0 and crit["passed"] and s["passed"]
+    assert "π/δ" in crit["note"]

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -167,7 +168,7 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
                          f"{m['hz']:.2f} Hz, log dec {m['log_dec']:.3f} < 0 (its unbalance "
                          "response is no steady state there): FAIL")  # fmt: skip
     if "hb" in kinds:
-        curves["hb"], crit, extra = _nonlinear(ctx, full, excitation, probes, rpm, options)
+        curves["hb"], crit, extra = _nonlinear(ctx, full, excitation, probes, rpm, options, rotor)
         criticals += crit
     amplitudes = _amplitude_checks(curves, rpm, (lo, hi), limit)
     out = Path(ctx.out_dir)
@@ -284,10 +285,38 @@ def _linear(ctx, lin, rotor, probes, rpm, options):
     for n, w, a in api.group_peaks(found):
         j = list(probes).index(n)
         hp = api.half_power(rpm, A[:, j], w, a, refine=lambda r, j=j: amplitudes(r / RPM)[j])
+        hp = modal_af(hp, rotor, lin, w)
         out.append(api.judge("linear", n, w, a, hp, options.operating_range_rpm))
     how = "SFD / cubic linearised" if options.linearise else "no SFD / cubic"
     ctx.progress(f"api684: linear response ({how}) at {len(rpm)} speeds, {len(out)} criticals")
     return curves, out
+
+
+def modal_af(hp, rotor, system, rpm: float):
+    """``hp`` itself where the half-power method gave an AF; else AF = π/δ from the log
+    decrement δ of the forward mode of the linear rotor ``system`` at ``rpm`` whose damped
+    frequency is nearest the running speed (API 684's estimate from the damping), said in the
+    note. A broad hump of a heavily damped mode (ζ ≈ 0.4: AF ≈ 1.1) never falls to peak/√2
+    within the range; taking its AF as ∞ demanded a 16 % margin of a critically damped mode."""
+    from rotordesign.analyses.modal import natural_frequencies
+
+    if hp.af is not None:
+        return hp
+    modes = [m for m in natural_frequencies(rotor, rpm / RPM, n_modes=8, system=system)
+             if m.whirl != "backward" and m.log_dec > 0]  # fmt: skip
+    if not modes:
+        return hp
+    m = min(modes, key=lambda m: abs(m.hz - rpm / 60.0))
+    # a heavily damped mode peaks well above its damped frequency (ζ = 0.45: 1.45×); beyond a
+    # factor 2 the hump is no mode's
+    if not 0.5 <= m.hz / (rpm / 60.0) <= 2.0:
+        return hp
+    af = math.pi / m.log_dec
+    note = (f"{hp.note}; " if hp.note else "") + (
+        f"AF = π/δ = {af:.3g} from the log decrement {m.log_dec:.3g} of the {m.hz:.1f} Hz "
+        f"{m.whirl} mode at {rpm:.0f} rpm"
+    )
+    return api.HalfPower(hp.n1, hp.n2, af, note)
 
 
 def _refine_peak(f, a: float, b: float) -> tuple[float, float]:
@@ -298,7 +327,7 @@ def _refine_peak(f, a: float, b: float) -> tuple[float, float]:
     return float(res.x), float(-res.fun)
 
 
-def _nonlinear(ctx, system, excitation, probes, rpm, options):
+def _nonlinear(ctx, system, excitation, probes, rpm, options, rotor):
     """The HB branch (and the branches crossing it) under the test unbalance, the largest
     stable amplitude at each grid speed, its criticals, and the jumps / bistable bands in the
     operating range."""
@@ -324,7 +353,7 @@ def _nonlinear(ctx, system, excitation, probes, rpm, options):
     found = [(n, *_parabola(rpm, env[:, j], i)) for j, n in enumerate(probes)
              for i in api.local_peaks(rpm, np.nan_to_num(env[:, j], nan=-np.inf), floor)
              ]  # fmt: skip
-    out = []
+    out, linearised = [], None
     for n, w, amp in api.group_peaks(found):
         j = list(probes).index(n)
         hp = api.half_power(rpm, np.nan_to_num(env[:, j]), w, amp)
@@ -333,6 +362,11 @@ def _nonlinear(ctx, system, excitation, probes, rpm, options):
         if near:  # the curve jumps between the peak and a half-power point: no half-power AF
             why = f"it jumps at {near[0]:.0f} rpm next to the peak: no half-power AF"
             hp = api.HalfPower(hp.n1, hp.n2, None, why)
+        elif hp.af is None:  # a broad hump: the damping of the rotor with the SFDs linearised
+            from rotordesign.analyses.modal import modal_system
+
+            linearised = linearised or modal_system(rotor, True)
+            hp = modal_af(hp, rotor, linearised, w)
         out.append(api.judge("hb", n, w, amp, hp, options.operating_range_rpm))
     lo, hi = options.operating_range_rpm
     s = summarise(result)

@@ -19,8 +19,9 @@ on every formula used here:
   probe over the operating range (N: maximum continuous speed, rpm).
 
 Where a half-power point cannot be found (the response does not fall to 1/√2 of the peak before
-the next peak or the end of the range, or the curve jumps: a fold) AF is not determined; the
-required margin is then taken at AF → ∞ (16 % / 26 %), the conservative reading, and said so.
+the next peak or the end of the range, or the curve jumps: a fold) AF is not determined here;
+``analyses/api684.py`` then takes AF = π/δ of the nearest mode (``modal_af``) where there is
+one, else the required margin at AF → ∞ (16 % / 26 %), the conservative reading, and says so.
 """
 
 from __future__ import annotations
