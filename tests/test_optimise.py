@@ -243,3 +243,59 @@ def test_failed_evaluations_are_counted_in_one_line_without_casadi_warnings(capf
     assert "no branch at" in failed[0]
     assert "WARNING" not in out.out + out.err and "Traceback" not in out.out + out.err
     assert res.p[0] == pytest.approx(0.6, abs=1e-3)
+
+
+GRAVITY = {"gravity": {"g": 9.81, "direction_deg": -90}, "supports.s2.sfd.rest": "centred"}
+
+
+@pytest.fixture(scope="module")
+def gravity_case():
+    """The stand-in rotor under gravity (static sag ~ the orbit's size), H = 2: the 0th harmonic
+    (the orbit's mean, off the axis) is part of the HB solution."""
+    ds = space(GRAVITY)
+    ps = PeakSettings((3000.0 / RPM, 4800.0 / RPM), n_harmonics=2, continuation=FAST)
+    return ds, PeakEvaluator(ds, ps, ("d2",)), np.array([6.0e-5, 0.63])
+
+
+def test_gravity_amplitude_is_the_orbit_about_its_mean(gravity_case):
+    """A trial user's compressor under gravity: the optimiser's amplitude included the static sag
+    (46.7 µm where hb reported a 6.74 µm peak). Reference: the hb FRC of the same design by
+    rotordesign.hb.frc (finer steps), whose amplitude is the orbit about its mean, and that
+    mean's own size (the sag the optimiser must not count)."""
+    ds, ev, p = gravity_case
+    peak = ev.evaluate(p, gradient=False).top("amplitude_d2").value
+    s = ds.system(p)
+    hb = HarmonicBalance(s, 2)
+    assert hb.about_mean
+    ref = frc(s, ev.settings.speed_range, {"d2": ds.placements(p)["d2"]}, hb=hb,
+              settings=Settings(step=0.005, step_max=0.02), stability="none")  # fmt: skip
+    i = int(np.argmax(ref.amplitude("d2")))
+    sag = float(np.hypot(*ref.means[i, 0]))  # the orbit's mean at d2, off the axis
+    assert sag > 0.5 * peak  # not small: measured from the axis, the amplitude would include it
+    assert peak >= ref.amplitude("d2").max() * (1 - 1e-9)  # the refined peak, between FRC points
+    assert peak == pytest.approx(ref.amplitude("d2").max(), rel=1e-3)
+
+
+def test_gravity_amplitude_gradient_matches_central_differences(gravity_case):
+    """The amplitude about the mean, differentiated (the envelope theorem without the 0th
+    harmonic). Reference: central differences of the re-traced, re-refined peak."""
+    ds, ev, p = gravity_case
+    peak = ev.evaluate(p).top("amplitude_d2")
+    for i, h in enumerate((1e-8, 1e-5)):
+        dp = np.zeros(2)
+        dp[i] = h
+        fd = (ev.evaluate(p + dp, False).top("amplitude_d2").value
+              - ev.evaluate(p - dp, False).top("amplitude_d2").value) / (2 * h)  # fmt: skip
+        assert peak.gradient[i] == pytest.approx(fd, rel=1e-4)
+
+
+def test_gravity_verification_agrees_with_newmark(gravity_case):
+    """The verification's three measures of one amplitude agree under gravity: the optimiser's,
+    the continuation's and Newmark's (which measured about the mean while the other two measured
+    from the axis: 'continuation 4.58e-05 vs Newmark 6.06e-06' in the trial user's message)."""
+    ds, ev, p = gravity_case
+    expected = {"amplitude_d2": ev.evaluate(p, False).top("amplitude_d2").value}
+    check = verify(ds, p, ev.settings, expected, newmark=True, progress=lambda _: None)
+    assert check.ok, check.message
+    row = check.rows[0]
+    assert row["rel_error"] < 0.01 and row["newmark_rel_error"] < 0.01

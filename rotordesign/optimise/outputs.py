@@ -1,7 +1,9 @@
 """What a designer bounds or minimises, as functions of one HB solution of design p.
 
 * ``amplitude`` at a node (support or mass): the orbit radius max_τ |(v, w)(τ)| [m] — the shared
-  amplitude definition (clearances at disks and seals);
+  amplitude definition (clearances at disks and seals), measured from the orbit's mean position
+  when a static load (gravity) moves it off the axis (``HarmonicBalance.about_mean``), as the hb
+  analysis and Newmark measure it: the static sag is not vibration;
 * ``force`` at a support: max over the period of |F(τ)| [N], F the force the support passes to
   its casing, exactly as :mod:`rotordesign.forces.transmitted` defines and samples it
   (K u + C u̇ − Σ f over the support's elements, the force laws evaluated on the orbit, not
@@ -122,8 +124,8 @@ class Outputs:
             R = hb.responses(X, speeds, np.hstack([pl[o.location] for o in located]))
             for j, o in enumerate(located):
                 U = R[:, :, 2 * j : 2 * j + 2]  # (points, H+1, 2) phasors at the location
-                if o.kind == "amplitude":
-                    out[o.name] = orbit_amplitudes(U)
+                if o.kind == "amplitude":  # about the orbit's mean under a static load, as hb
+                    out[o.name] = orbit_amplitudes(U, about_mean=hb.about_mean)
                 else:
                     out[o.name] = _periodic_max(self.support(hb.system, o.location), U, speeds)
         for o in chosen:

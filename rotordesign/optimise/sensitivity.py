@@ -7,10 +7,11 @@ variable p_i (with ∂D_h, ∂B, ∂F_nl,h/∂p_i known):
     ∂q_h = D_h⁻¹ (−∂D_h q_h + ∂B F_nl,h + B ∂F_nl,h),   ∂R_h = −(∂Bᵀ q_h + Bᵀ ∂q_h).
 
 This includes the placement derivative ∂B of a moving SFD, which ``HarmonicBalance.linear_jacobian``
-does not. The amplitude A = max_τ |Pᵀ q(τ)| (the shared definition) is differentiated by the
-envelope theorem at the maximising τ*: dA = Re Σ_h g_hᵀ dP_h with g_h = (s/A) e^{ihτ*},
-s = Pᵀ q(τ*); other functionals of a location's orbit (the casing force) take the phasor
-derivatives of :meth:`PointSensitivity.phasor_derivatives`.
+does not. The amplitude A = max_τ |Pᵀ q(τ)| (the shared definition; under a static load the orbit
+about its mean, Σ from h = 1, as ``HarmonicBalance.about_mean`` says) is differentiated by the
+envelope theorem at the maximising τ*: dA = Re Σ_h g_hᵀ dP_h with g_h = (s/A) e^{ihτ*}
+(g_0 = 0 about the mean), s = Pᵀ q(τ*); other functionals of a location's orbit (the casing
+force) take the phasor derivatives of :meth:`PointSensitivity.phasor_derivatives`.
 """
 
 from __future__ import annotations
@@ -24,8 +25,12 @@ from rotordesign.hb.residual import HarmonicBalance
 from rotordesign.optimise.design import Derivative
 
 
-def orbit_max(P: np.ndarray, n_samples: int = 128) -> tuple[float, float]:
-    """(A, τ*) with A = max_τ |Re Σ_h P_h e^{ihτ}| over the period (sample, then Newton)."""
+def orbit_max(P: np.ndarray, n_samples: int = 128, about_mean: bool = False) -> tuple[float, float]:
+    """(A, τ*) with A = max_τ |Re Σ_h P_h e^{ihτ}| over the period (sample, then Newton); with
+    ``about_mean`` the sum starts at h = 1: the orbit about its mean position P_0."""
+    if about_mean:
+        P = np.asarray(P).copy()
+        P[0] = 0.0
     h = np.arange(P.shape[0])
 
     def r2(t):
@@ -114,9 +119,13 @@ class PointSensitivity:
         """A at ``placement`` (n, 2) with ∂A/∂x, ∂A/∂Ω and, given ``derivs``, ∂A/∂p
         (``dplacement``: the location's name in ``Derivative.dlocations``)."""
         P = self.q @ placement  # (H+1, 2) phasors
-        A, tau = orbit_max(P)
-        s = (np.exp(1j * np.arange(self.H + 1) * tau) @ P).real
-        g = [(s / max(A, 1e-300)) * np.exp(1j * h * tau) for h in range(self.H + 1)]
+        about_mean = self.hb.about_mean  # under a static load: the orbit about its mean, as hb
+        A, tau = orbit_max(P, about_mean=about_mean)
+        e = np.exp(1j * np.arange(self.H + 1) * tau)
+        if about_mean:  # the mean P_0 is not part of A: g_0 = 0
+            e[0] = 0.0
+        s = (e @ P).real
+        g = [(s / max(A, 1e-300)) * e[h] for h in range(self.H + 1)]
         dx, dw = np.zeros(self.x.size), 0.0
         for h in range(self.H + 1):
             a = placement @ g[h]  # dA = Re aᵀ dq_h
