@@ -299,3 +299,32 @@ def test_gravity_verification_agrees_with_newmark(gravity_case):
     assert check.ok, check.message
     row = check.rows[0]
     assert row["rel_error"] < 0.01 and row["newmark_rel_error"] < 0.01
+
+
+@pytest.mark.parametrize("command", ["check", "run"])
+def test_bearing_tabulated_over_speed_is_an_input_error(tmp_path, capsys, command):
+    """A trial user's study: ``check`` accepted an optimisation over a bearing tabulated over
+    speed, then ``run`` failed in the case (exit 1, a ValueError). Now both stop at loading: one
+    line naming the model file and the field, what is wrong and what to do; exit 2."""
+    from rotordesign.cli import main
+
+    text = MODEL.read_text().replace(
+        "s1: {position: 0.02, k_b: 1.0e6}",
+        "s1: {position: 0.02, speed_rpm: [0, 6000], k_vv: [1.0e6, 2.0e6], k_ww: 1.0e6}",
+    )
+    assert "speed_rpm" in text
+    (tmp_path / "tabulated.yaml").write_text(text)
+    study = tmp_path / "opt.yaml"
+    study.write_text(
+        "study: opt\nmodel: tabulated.yaml\nanalysis:\n  type: optimise\n"
+        "  speed_range_rpm: [3000, 4800]\n"
+        "  variables:\n    - {name: supports.s2.sfd.C, lower: 3.0e-5, upper: 1.0e-4}\n"
+        "  objective: [force_s2]\n"
+    )
+    args = ["run", str(study), "--out", str(tmp_path / "res")] if command == "run" else []
+    assert main(args or ["check", str(study)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "Traceback" not in err
+    assert err.startswith(f"error: {tmp_path / 'tabulated.yaml'}: supports.s1.speed_rpm: k_vv ")
+    assert "constant coefficients" in err and "one value" in err
+    assert not (tmp_path / "res").exists()  # found before any case ran

@@ -138,6 +138,7 @@ def check(options: Options, model) -> None:
     from rotordesign.optimise.design import _kind
     from rotordesign.optimise.outputs import parse
 
+    _check_constant_coefficients(model)
     if not any(v.name.endswith((".k_b", ".position")) for v in options.variables):
         # harmonic balance needs the rotor held (K⁻¹); a design that moves a support or sets
         # k_b may hold it where the model does not (HB says so at the design it cannot solve)
@@ -176,6 +177,29 @@ def check(options: Options, model) -> None:
             raise ValueError(f"{path}: no support {o.location!r} ({', '.join(supports)})")
         if o.kind == "eps" and supports[o.location].sfd is None:
             raise ValueError(f"{path}: support {o.location} has no SFD")
+
+
+def _check_constant_coefficients(model) -> None:
+    """InputError at ``supports.<name>.speed_rpm`` (or ``seals.``) of the model file for a bearing
+    or seal tabulated over speed: the design (symbolic) assembly builds K and C once, for every
+    speed, so it cannot take a table yet. Found when the study is loaded (``check`` and ``run``),
+    not after ``run`` has started the case."""
+    from rotordesign.errors import InputError
+    from rotordesign.model.config import COEFFICIENTS
+
+    for group, items in (("supports", model.supports), ("seals", model.seals)):
+        for item in items:
+            if not item.tabulated:
+                continue
+            tables = [n for n in COEFFICIENTS if isinstance(getattr(item, n), tuple)]
+            raise InputError(
+                model.source or model.name,
+                f"{group}.{item.name}.speed_rpm",
+                f"{', '.join(tables)} tabulated over speed: the optimise analysis needs constant "
+                "coefficients (its design assembly does not interpolate a table yet); for the "
+                "optimisation give each one value, e.g. the table's value at the operating speed, "
+                "in a copy of the model without speed_rpm (the other analyses take the table)",
+            )
 
 
 def _check_bounds(i: int, v, field: str, support, model) -> None:
