@@ -6,6 +6,7 @@ circular (isotropic rotor and SFD), so H = 1 is exact here and keeps the tests f
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -328,3 +329,61 @@ def test_bearing_tabulated_over_speed_is_an_input_error(tmp_path, capsys, comman
     assert err.startswith(f"error: {tmp_path / 'tabulated.yaml'}: supports.s1.speed_rpm: k_vv ")
     assert "constant coefficients" in err and "one value" in err
     assert not (tmp_path / "res").exists()  # found before any case ran
+
+
+def _run_analysis(tmp_path, limit, max_iter):
+    from rotordesign.analyses.base import AnalysisContext
+    from rotordesign.analyses.optimise import Options, run
+    from rotordesign.analyses.optimise import Variable as OptVariable
+
+    log = []
+    ctx = AnalysisContext(load_model(MODEL), tmp_path, progress=log.append, figures=False,
+                          nodes=("d2", "s2"))  # fmt: skip
+    opts = Options(
+        variables=(
+            OptVariable("supports.s2.sfd.C", 3e-5, 1e-4),
+            OptVariable("supports.s2.position", 0.55, 0.6),
+        ),  # fmt: skip
+        objective=("force_s2",),
+        limits={"amplitude_d2": limit},
+        speed_range_rpm=(3000.0, 4800.0),
+        n_harmonics=1,
+        max_iter=max_iter,
+        verify_newmark=False,
+    )
+    return run(ctx, opts), log
+
+
+def test_variable_ipopt_left_just_inside_its_bound_is_on_it(tmp_path):
+    """Ipopt (an interior point method) stops just inside an active bound: here the position of
+    s2 at 1.7e-6 of its range above 0.55 m (a trial user's at 2.3e-6), which the old test
+    (1e-6 of the range) did not call a bound. Reference: Ipopt's own multiplier of that bound
+    (non-zero: the bound is active) and the variable's slack against Ipopt's tol (1e-5)."""
+    summary, log = _run_analysis(tmp_path, 40e-6, 25)
+    assert summary["at_bounds"] == ["supports.s2.position"]
+    assert summary["ipopt_status"] == "Solve_Succeeded" and summary["passed"]
+    (b,) = summary["bounds_active"]
+    assert b["bound"] == "lower" and 1e-6 < b["slack_of_range"] < 1e-5 and b["multiplier"] > 1e-3
+    assert "the bound is active, the optimum would go further" in b["note"]
+    assert any("ended on its lower bound 0.5500 m" in line for line in log)
+    # the optimum in engineer units: the clearance in µm, the position in m
+    (line,) = [s for s in log if s.startswith("optimise: optimum ")]
+    assert re.search(r"supports\.s2\.sfd\.C = \d+\.\d+ µm, supports\.s2\.position = 0\.5500 m",
+                     line)  # fmt: skip
+
+
+def test_infeasible_optimum_is_a_fail_with_its_reason(tmp_path):
+    """An unreachable orbit limit (5 µm; the optimum reaches 18 µm): the case stays ``done``
+    (a result, as an api684 FAIL), but its summary says FAIL with why, in the study table's
+    verdict column and its printed line. Reference: the optimum's own peak against the limit."""
+    from rotordesign.study.summary import case_row, format_rows
+
+    summary, log = _run_analysis(tmp_path, 5e-6, 4)
+    assert not summary["feasible"] and summary["passed"] is False
+    peak = summary["peaks_at_optimum"]["amplitude_d2"]["value"]
+    assert peak > 5e-6
+    assert summary["verdict"] == f"INFEASIBLE (amplitude_d2 {peak * 1e6:.4g} µm > limit 5 µm)"
+    assert log[-1] == f"optimise: FAIL: {summary['verdict']}"
+    row = case_row("base", {}, {"status": "done", "summary": summary})
+    assert row["verdict"] == "FAIL"
+    assert format_rows([row])[0].startswith("base: done; FAIL; ")

@@ -365,7 +365,13 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
         report.figures(out, before, ver, checked, model.name, results, front, sweep, objective,
                        base, limits, reference_eval)  # fmt: skip
     summary = report.summary(space, best, base, reference, objective, limits, ver, results, grid,
-                             front, linear, ps)  # fmt: skip
+                             front, linear, ps, options)  # fmt: skip
     summary["time_s"] = time.perf_counter() - start
     ctx.progress(f"optimise: {summary['verification']}")
+    ctx.progress(f"optimise: optimum {summary['optimum_text']}; objective {best.objective:.6g} "
+                 f"(Ipopt {best.status})")  # fmt: skip
+    for b in summary["bounds_active"]:
+        ctx.progress(f"optimise: {b['note']}")
+    verdict = "PASS" if summary["passed"] else "FAIL"
+    ctx.progress(f"optimise: {verdict}: {summary['verdict']}")
     return summary

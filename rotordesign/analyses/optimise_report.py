@@ -119,12 +119,101 @@ def figures(out: Path, before, ver, checked, name, results, front, sweep, object
         fig.savefig(out / "pareto.png", dpi=120)
 
 
+def engineer(name: str, value: float) -> str:
+    """A design variable's value in the units a designer reads it in: an SFD clearance in µm,
+    a land length in mm, a position in m (0.1 mm), a stiffness in N/m (N/m³ cubic)."""
+    if name.endswith(".sfd.C"):
+        return f"{value * 1e6:.4g} µm"
+    if name.endswith(".sfd.L"):
+        return f"{value * 1e3:.4g} mm"
+    if name.endswith(".position"):
+        return f"{value:.4f} m"
+    return f"{value:.4g} N/m³" if name.endswith(".k_bnl") else f"{value:.4g} N/m"
+
+
+def _output_value(name: str, value: float) -> str:
+    kind = name.partition("_")[0]
+    if kind == "amplitude":
+        return f"{value * 1e6:.4g} µm"
+    return f"{value:.4g} N" if kind == "force" else f"{value:.4g}"
+
+
+# Ipopt's stopping, for telling a variable on a bound from one near it. Ipopt is an interior
+# point method: it never lands on a bound (bound_push moves its start inside, and its bounds are
+# relaxed by bound_relax_factor = 1e-8), it stops when, among others, the complementarity
+# s·λ of each bound is at most about ``tol`` (s the slack, λ the bound's multiplier in the
+# scaled design z ∈ [0, 1], the objective normalised to ~1). An active bound with λ ≥ 0.1 so
+# ends within tol/λ ≤ 10·tol of its range; measured at tol = 1e-5: 2.3e-6 of the range (a trial
+# user's brgB position, missed by the old 1e-6) and 1.7e-6 with λ = 0.031 (the stand-in rotor).
+# A weaker bound (λ < 0.1: the whole range moves the objective by less than a tenth) may end
+# further in and is not called active. The multiplier itself is not the test: an Ipopt run
+# stopped by max_iter has large multipliers far from any bound.
+BOUND_TOL_FACTOR = 10.0
+BOUND_RELAX = 1e-8  # Ipopt's default bound_relax_factor
+
+
+def on_bounds(names, p, lower, upper, tol: float, multipliers=()) -> list[dict]:
+    """The design variables that ended on a bound (within ``BOUND_TOL_FACTOR`` · Ipopt's ``tol``
+    of their range): name, which bound, value, the slack as a fraction of the range, and Ipopt's
+    multiplier of that bound (d objective / d(fraction of the range), NaN if unknown)."""
+    out = []
+    lam = np.asarray(multipliers, dtype=float)
+    for i, (n, v, lo, hi) in enumerate(zip(names, p, lower, upper, strict=True)):
+        z = (float(v) - lo) / (hi - lo)
+        side, slack = ("lower", z) if z <= 0.5 else ("upper", 1.0 - z)
+        if slack <= max(BOUND_TOL_FACTOR * tol, BOUND_RELAX):
+            mult = abs(float(lam[i])) if lam.size == len(names) else float("nan")
+            out.append({"variable": n, "bound": side, "value": float(v),
+                        "bound_value": float(lo if side == "lower" else hi),
+                        "slack_of_range": float(max(slack, 0.0)), "multiplier": mult})  # fmt: skip
+    return out
+
+
+def bound_note(entry: dict) -> str:
+    """One variable on a bound, and what that means, for the log and the summary."""
+    n, lam = entry["variable"], entry["multiplier"]
+    gain = "" if not np.isfinite(lam) else (
+        f"; Ipopt's bound multiplier {lam:.3g}: widening it by a tenth of its range would lower "
+        f"the objective by about {0.1 * lam:.2g} (to first order)"
+    )  # fmt: skip
+    return (
+        f"{n} = {engineer(n, entry['value'])} ended on its {entry['bound']} bound "
+        f"{engineer(n, entry['bound_value'])} ({entry['slack_of_range']:.1e} of its range "
+        "inside: Ipopt stops just inside an active bound): the bound is active, the optimum "
+        f"would go further; widen it if the design allows{gain}"
+    )
+
+
+def infeasibility(best, limits, eps_max: float, no_bistability: bool, margin: float) -> list:
+    """Why an optimum is infeasible: each violated limit with its value, in the output's unit."""
+    e, out = best.evaluation, []
+    if e.status != "COMPLETED":
+        out.append(f"the branch is incomplete ({e.status})")
+    for n, lim in limits.items():
+        value = e.top(n).value
+        if value > lim * (1 + 1e-6):
+            out.append(f"{n} {_output_value(n, value)} > limit {_output_value(n, lim)}")
+    for n, value in best.peaks.items():
+        if n.startswith("eps_") and n not in limits and value > eps_max * (1 + 1e-6):
+            out.append(f"{n} {value:.4g} > eps_max {eps_max:g}")
+    if no_bistability and e.min_tangent < margin - 1e-6:
+        out.append(f"the branch folds (τ_min {e.min_tangent:.3g} < {margin:g})")
+    return out
+
+
 def summary(space, best, base, reference, objective, limits, ver, results, grid, front, linear,
-            settings) -> dict:  # fmt: skip
-    """The analysis summary: the optimum, its verification, the standard case keys."""
+            settings, options=None) -> dict:  # fmt: skip
+    """The analysis summary: the optimum, its verification, the standard case keys, and the
+    verdict: ``passed`` (the study table's PASS / FAIL column) only for a feasible, verified
+    optimum; ``verdict`` says why not (INFEASIBLE and the violated limits, VERIFICATION FAILED,
+    NOT VERIFIED BY NEWMARK)."""
     from rotordesign.analyses.hb_response import summarise
 
+    tol = options.tol if options is not None else 1e-5
+    eps_max = options.eps_max if options is not None else 0.9
     e = best.evaluation
+    bounds = on_bounds(space.names, best.p, space.lower, space.upper, tol,
+                       best.bound_multipliers)  # fmt: skip
     out = {
         "variables": list(space.names),
         "objective_outputs": list(objective),
@@ -132,11 +221,11 @@ def summary(space, best, base, reference, objective, limits, ver, results, grid,
         "baseline": dict(zip(space.names, map(float, base.p), strict=True)),
         "optimum": dict(zip(space.names, map(float, best.p), strict=True)),
         "objective": best.objective,
-        "at_bounds": [
-            n
-            for n, v, lo, hi in zip(space.names, best.p, space.lower, space.upper, strict=True)
-            if min(v - lo, hi - v) <= 1e-6 * (hi - lo)
-        ],  # fmt: skip
+        "optimum_text": ", ".join(
+            f"{n} = {engineer(n, float(v))}" for n, v in zip(space.names, best.p, strict=True)
+        ),
+        "at_bounds": [b["variable"] for b in bounds],
+        "bounds_active": [{**b, "note": bound_note(b)} for b in bounds],
         "peaks_at_optimum": {
             n: {"value": e.top(n).value, "rpm": e.top(n).speed * RPM} for n in e.peaks
         },  # fmt: skip
@@ -172,6 +261,18 @@ def summary(space, best, base, reference, objective, limits, ver, results, grid,
         }
     if not best.feasible:
         out["verification"] = "INFEASIBLE OPTIMUM (constraints violated): " + ver.message
+    why = []
+    if not best.feasible:
+        margin = options.bistability_margin if options is not None else 0.02
+        reasons = infeasibility(best, limits, eps_max, bool(options and options.no_bistability),
+                                margin)  # fmt: skip
+        why.append("INFEASIBLE" + (f" ({'; '.join(reasons)})" if reasons else ""))
+    if ver.state == "failed":
+        why.append("VERIFICATION FAILED")
+    elif ver.state == "unverified":
+        why.append("NOT VERIFIED BY NEWMARK")
+    out["passed"] = not why  # the study table's verdict column: PASS / FAIL, as api684's
+    out["verdict"] = "; ".join(why) if why else "feasible and verified"
     return out
 
 

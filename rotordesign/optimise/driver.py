@@ -98,5 +98,5 @@ def optimise_tracked(
     counts["rounds"] = rounds
     final = DesignProblem(evaluator, settings, reference, limits)
     out = result_at(final, check, p_first, status, success, history, counts,
-                    time.perf_counter() - t0)  # fmt: skip
+                    time.perf_counter() - t0, res.bound_multipliers)  # fmt: skip
     return replace(out, evaluations={**counts, "closing_check_rel_diff": worst})

@@ -57,6 +57,10 @@ class OptimisationResult:
     evaluations: dict = field(default_factory=dict)
     wall_time: float = 0.0
     evaluation: Evaluation | None = field(default=None, repr=False)
+    # Ipopt's multipliers of the box bounds of the scaled design z ∈ [0, 1]ⁿ at the optimum
+    # (CasADi's lam_x: < 0 the lower bound pushes, > 0 the upper; ~0 off the bounds); empty
+    # where no Ipopt run gave them
+    bound_multipliers: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
 
     @property
     def eps(self) -> dict[str, float]:
@@ -261,6 +265,7 @@ def optimise(problem: DesignProblem, p0: np.ndarray, progress=print) -> Optimisa
                                              it.get("inf_du", []), strict=False))
     ]  # fmt: skip
     z_opt = np.clip(np.asarray(sol["x"]).ravel()[:n], 0.0, 1.0)
+    lam = np.asarray(sol["lam_x"]).ravel()[:n].copy()
     _, _, e = problem.evaluate(z_opt)
     counts = {k: v - counts0[k] for k, v in problem.ev.counter.as_dict().items()}
     counts["ipopt_iterations"] = int(stats.get("iter_count", len(history)))
@@ -269,11 +274,12 @@ def optimise(problem: DesignProblem, p0: np.ndarray, progress=print) -> Optimisa
                  f"back from each); the first {problem.first_failure}")  # fmt: skip
     return result_at(problem, e, problem.design(z0), str(stats.get("return_status", "")),
                      bool(stats.get("success", False)), history, counts,
-                     time.perf_counter() - start)  # fmt: skip
+                     time.perf_counter() - start, lam)  # fmt: skip
 
 
 def result_at(problem: DesignProblem, e: Evaluation, p0, status: str, success: bool,
-              history: list, counts: dict, wall: float) -> OptimisationResult:  # fmt: skip
+              history: list, counts: dict, wall: float,
+              bound_multipliers=None) -> OptimisationResult:  # fmt: skip
     """The :class:`OptimisationResult` that reports evaluation ``e`` as the optimum."""
     return OptimisationResult(
         p0=np.asarray(p0, dtype=float), p=e.p, objective=float(problem.objective(e)),
@@ -282,6 +288,8 @@ def result_at(problem: DesignProblem, e: Evaluation, p0, status: str, success: b
         min_tangent=e.min_tangent, status=status, success=success,
         feasible=feasible(problem, e), history=history, evaluations=counts, wall_time=wall,
         evaluation=e,
+        bound_multipliers=np.zeros(0) if bound_multipliers is None
+        else np.asarray(bound_multipliers, dtype=float),
     )  # fmt: skip
 
 
