@@ -6,6 +6,7 @@ circular (isotropic rotor and SFD), so H = 1 is exact here and keeps the tests f
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -243,3 +244,146 @@ def test_failed_evaluations_are_counted_in_one_line_without_casadi_warnings(capf
     assert "no branch at" in failed[0]
     assert "WARNING" not in out.out + out.err and "Traceback" not in out.out + out.err
     assert res.p[0] == pytest.approx(0.6, abs=1e-3)
+
+
+GRAVITY = {"gravity": {"g": 9.81, "direction_deg": -90}, "supports.s2.sfd.rest": "centred"}
+
+
+@pytest.fixture(scope="module")
+def gravity_case():
+    """The stand-in rotor under gravity (static sag ~ the orbit's size), H = 2: the 0th harmonic
+    (the orbit's mean, off the axis) is part of the HB solution."""
+    ds = space(GRAVITY)
+    ps = PeakSettings((3000.0 / RPM, 4800.0 / RPM), n_harmonics=2, continuation=FAST)
+    return ds, PeakEvaluator(ds, ps, ("d2",)), np.array([6.0e-5, 0.63])
+
+
+def test_gravity_amplitude_is_the_orbit_about_its_mean(gravity_case):
+    """A trial user's compressor under gravity: the optimiser's amplitude included the static sag
+    (46.7 µm where hb reported a 6.74 µm peak). Reference: the hb FRC of the same design by
+    rotordesign.hb.frc (finer steps), whose amplitude is the orbit about its mean, and that
+    mean's own size (the sag the optimiser must not count)."""
+    ds, ev, p = gravity_case
+    peak = ev.evaluate(p, gradient=False).top("amplitude_d2").value
+    s = ds.system(p)
+    hb = HarmonicBalance(s, 2)
+    assert hb.about_mean
+    ref = frc(s, ev.settings.speed_range, {"d2": ds.placements(p)["d2"]}, hb=hb,
+              settings=Settings(step=0.005, step_max=0.02), stability="none")  # fmt: skip
+    i = int(np.argmax(ref.amplitude("d2")))
+    sag = float(np.hypot(*ref.means[i, 0]))  # the orbit's mean at d2, off the axis
+    assert sag > 0.5 * peak  # not small: measured from the axis, the amplitude would include it
+    assert peak >= ref.amplitude("d2").max() * (1 - 1e-9)  # the refined peak, between FRC points
+    assert peak == pytest.approx(ref.amplitude("d2").max(), rel=1e-3)
+
+
+def test_gravity_amplitude_gradient_matches_central_differences(gravity_case):
+    """The amplitude about the mean, differentiated (the envelope theorem without the 0th
+    harmonic). Reference: central differences of the re-traced, re-refined peak."""
+    ds, ev, p = gravity_case
+    peak = ev.evaluate(p).top("amplitude_d2")
+    for i, h in enumerate((1e-8, 1e-5)):
+        dp = np.zeros(2)
+        dp[i] = h
+        fd = (ev.evaluate(p + dp, False).top("amplitude_d2").value
+              - ev.evaluate(p - dp, False).top("amplitude_d2").value) / (2 * h)  # fmt: skip
+        assert peak.gradient[i] == pytest.approx(fd, rel=1e-4)
+
+
+def test_gravity_verification_agrees_with_newmark(gravity_case):
+    """The verification's three measures of one amplitude agree under gravity: the optimiser's,
+    the continuation's and Newmark's (which measured about the mean while the other two measured
+    from the axis: 'continuation 4.58e-05 vs Newmark 6.06e-06' in the trial user's message)."""
+    ds, ev, p = gravity_case
+    expected = {"amplitude_d2": ev.evaluate(p, False).top("amplitude_d2").value}
+    check = verify(ds, p, ev.settings, expected, newmark=True, progress=lambda _: None)
+    assert check.ok, check.message
+    row = check.rows[0]
+    assert row["rel_error"] < 0.01 and row["newmark_rel_error"] < 0.01
+
+
+@pytest.mark.parametrize("command", ["check", "run"])
+def test_bearing_tabulated_over_speed_is_an_input_error(tmp_path, capsys, command):
+    """A trial user's study: ``check`` accepted an optimisation over a bearing tabulated over
+    speed, then ``run`` failed in the case (exit 1, a ValueError). Now both stop at loading: one
+    line naming the model file and the field, what is wrong and what to do; exit 2."""
+    from rotordesign.cli import main
+
+    text = MODEL.read_text().replace(
+        "s1: {position: 0.02, k_b: 1.0e6}",
+        "s1: {position: 0.02, speed_rpm: [0, 6000], k_vv: [1.0e6, 2.0e6], k_ww: 1.0e6}",
+    )
+    assert "speed_rpm" in text
+    (tmp_path / "tabulated.yaml").write_text(text)
+    study = tmp_path / "opt.yaml"
+    study.write_text(
+        "study: opt\nmodel: tabulated.yaml\nanalysis:\n  type: optimise\n"
+        "  speed_range_rpm: [3000, 4800]\n"
+        "  variables:\n    - {name: supports.s2.sfd.C, lower: 3.0e-5, upper: 1.0e-4}\n"
+        "  objective: [force_s2]\n"
+    )
+    args = ["run", str(study), "--out", str(tmp_path / "res")] if command == "run" else []
+    assert main(args or ["check", str(study)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "Traceback" not in err
+    assert err.startswith(f"error: {tmp_path / 'tabulated.yaml'}: supports.s1.speed_rpm: k_vv ")
+    assert "constant coefficients" in err and "one value" in err
+    assert not (tmp_path / "res").exists()  # found before any case ran
+
+
+def _run_analysis(tmp_path, limit, max_iter):
+    from rotordesign.analyses.base import AnalysisContext
+    from rotordesign.analyses.optimise import Options, run
+    from rotordesign.analyses.optimise import Variable as OptVariable
+
+    log = []
+    ctx = AnalysisContext(load_model(MODEL), tmp_path, progress=log.append, figures=False,
+                          nodes=("d2", "s2"))  # fmt: skip
+    opts = Options(
+        variables=(
+            OptVariable("supports.s2.sfd.C", 3e-5, 1e-4),
+            OptVariable("supports.s2.position", 0.55, 0.6),
+        ),  # fmt: skip
+        objective=("force_s2",),
+        limits={"amplitude_d2": limit},
+        speed_range_rpm=(3000.0, 4800.0),
+        n_harmonics=1,
+        max_iter=max_iter,
+        verify_newmark=False,
+    )
+    return run(ctx, opts), log
+
+
+def test_variable_ipopt_left_just_inside_its_bound_is_on_it(tmp_path):
+    """Ipopt (an interior point method) stops just inside an active bound: here the position of
+    s2 at 1.7e-6 of its range above 0.55 m (a trial user's at 2.3e-6), which the old test
+    (1e-6 of the range) did not call a bound. Reference: Ipopt's own multiplier of that bound
+    (non-zero: the bound is active) and the variable's slack against Ipopt's tol (1e-5)."""
+    summary, log = _run_analysis(tmp_path, 40e-6, 25)
+    assert summary["at_bounds"] == ["supports.s2.position"]
+    assert summary["ipopt_status"] == "Solve_Succeeded" and summary["passed"]
+    (b,) = summary["bounds_active"]
+    assert b["bound"] == "lower" and 1e-6 < b["slack_of_range"] < 1e-5 and b["multiplier"] > 1e-3
+    assert "the bound is active, the optimum would go further" in b["note"]
+    assert any("ended on its lower bound 0.5500 m" in line for line in log)
+    # the optimum in engineer units: the clearance in µm, the position in m
+    (line,) = [s for s in log if s.startswith("optimise: optimum ")]
+    assert re.search(r"supports\.s2\.sfd\.C = \d+\.\d+ µm, supports\.s2\.position = 0\.5500 m",
+                     line)  # fmt: skip
+
+
+def test_infeasible_optimum_is_a_fail_with_its_reason(tmp_path):
+    """An unreachable orbit limit (5 µm; the optimum reaches 18 µm): the case stays ``done``
+    (a result, as an api684 FAIL), but its summary says FAIL with why, in the study table's
+    verdict column and its printed line. Reference: the optimum's own peak against the limit."""
+    from rotordesign.study.summary import case_row, format_rows
+
+    summary, log = _run_analysis(tmp_path, 5e-6, 4)
+    assert not summary["feasible"] and summary["passed"] is False
+    peak = summary["peaks_at_optimum"]["amplitude_d2"]["value"]
+    assert peak > 5e-6
+    assert summary["verdict"] == f"INFEASIBLE (amplitude_d2 {peak * 1e6:.4g} µm > limit 5 µm)"
+    assert log[-1] == f"optimise: FAIL: {summary['verdict']}"
+    row = case_row("base", {}, {"status": "done", "summary": summary})
+    assert row["verdict"] == "FAIL"
+    assert format_rows([row])[0].startswith("base: done; FAIL; ")
