@@ -224,3 +224,36 @@ def test_orbit_figure_says_when_stability_was_not_evaluated():
     assert [(ln.get_label(), ln.get_linestyle()) for ln in lines] == [
         ("a (stability not evaluated)", "-"), ("b (stable)", "-"), ("c (unstable)", "--"),
     ]  # fmt: skip
+
+
+@pytest.mark.skipif(not PAPER.exists(), reason="paper rotor model not present")
+def test_casing_force_without_the_static_load(tmp_path):
+    """Under gravity the hb analysis' casing force includes each support's share of the load
+    (a new user compared 606 N from hb with 137 N from the linear analysis); the new
+    force_dynamic_max is the force without its mean. Reference: superposition — a centred
+    damper under gravity orbits as the weightless rotor, so the dynamic force equals the
+    weightless rotor's casing force (and the total one exceeds it)."""
+    from rotordesign.analyses import get_analysis
+    from rotordesign.analyses.base import AnalysisContext
+    from rotordesign.study.summary import case_row
+
+    mod = get_analysis("hb")
+    opts = mod.Options(speed_range_rpm=(2000.0, 2600.0), n_harmonics=3, stability="none")
+    models = {
+        "light": load_model(PAPER, {"supports.support1.sfd": SFD1}),
+        "heavy": load_model(PAPER, {"gravity": GRAVITY,
+                                    "supports.support1.sfd": {**SFD1, "rest": "centred"}}),
+    }  # fmt: skip
+    got = {}
+    for name, model in models.items():
+        ctx = AnalysisContext(model, tmp_path / name, lambda s: None, False, ("support1",))
+        got[name] = json.loads(json.dumps(mod.run(ctx, opts)))
+    assert "force_dynamic_max" not in got["light"]
+    light = got["light"]["force_max"]["support1"]["force_N"]
+    dynamic = got["heavy"]["force_dynamic_max"]["support1"]["force_N"]
+    assert dynamic == pytest.approx(light, rel=1e-6)
+    assert got["heavy"]["force_max"]["support1"]["force_N"] > 1.5 * light
+    row = case_row("c", {}, {"status": "done", "summary": got["heavy"]})
+    assert float(row["force_dynamic_max_support1_N"]) == pytest.approx(dynamic, rel=1e-5)
+    head = (tmp_path / "heavy" / "hb_forces.csv").read_text().splitlines()[0]
+    assert "force_support1_dynamic_max_N" in head

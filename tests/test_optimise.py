@@ -385,5 +385,21 @@ def test_infeasible_optimum_is_a_fail_with_its_reason(tmp_path):
     assert summary["verdict"] == f"INFEASIBLE (amplitude_d2 {peak * 1e6:.4g} µm > limit 5 µm)"
     assert log[-1] == f"optimise: FAIL: {summary['verdict']}"
     row = case_row("base", {}, {"status": "done", "summary": summary})
-    assert row["verdict"] == "FAIL"
-    assert format_rows([row])[0].startswith("base: done; FAIL; ")
+    assert row["verdict"] == f"FAIL ({summary['verdict']})"
+    assert format_rows([row])[0].startswith(f"base: done; FAIL ({summary['verdict']}); optimum ")
+
+
+def test_an_infeasible_optimum_says_so_in_the_study_summary():
+    """The study table and its printed line carry the optimiser's verdict with its reason and
+    the optimum (a new user's infeasible run read 'done' with neither). Reference: the summary
+    fields the optimise analysis writes (``passed``, ``verdict``, ``optimum_text``)."""
+    from rotordesign.study.summary import case_row, format_rows
+
+    summary = {"passed": False, "verdict": "INFEASIBLE (amplitude_imp2 5.97 µm > limit 3 µm)",
+               "optimum_text": "support2.sfd.C = 94.4 µm"}  # fmt: skip
+    row = case_row("base", {}, {"status": "done", "summary": summary})
+    assert row["verdict"] == "FAIL (INFEASIBLE (amplitude_imp2 5.97 µm > limit 3 µm))"
+    line = format_rows([row])[0]
+    assert "FAIL (INFEASIBLE" in line and "optimum support2.sfd.C = 94.4 µm" in line
+    ok = case_row("base", {}, {"status": "done", "summary": {**summary, "passed": True}})
+    assert ok["verdict"] == "PASS"

@@ -32,21 +32,30 @@ def branch_forces(hb, result, supports: tuple[Support, ...]) -> ForceTable:
     return periodic_forces(supports, phasors, result.speeds)
 
 
-def columns(table: ForceTable) -> list[str]:
+def columns(table: ForceTable, static: bool = False) -> list[str]:
+    """The force columns; ``static`` (a static load): also each support's max |F − F_0|."""
     H = table.harmonics.shape[2] - 1
     head = []
     for s in table.supports:
         head += [f"force_{s}_max_N"] + [f"force_{s}_h{h}_N" for h in range(H + 1)]
+        head += [f"force_{s}_dynamic_max_N"] if static else []
     return head + [f"element_{e}_max_N" for e in table.elements]
+
+
+def has_mean(result) -> bool:
+    """Whether the branch's orbits have a mean position (a static load): then the casing force
+    has a mean too, the support's share of the load, and its dynamic part is reported apart."""
+    return bool(getattr(result, "means", np.zeros(0)).size)
 
 
 def write_csv(result, table: ForceTable, path: Path) -> Path:
     """speed [rpm, Hz], stable, fold, then per support its max |F| and harmonics [N], then per
     nonlinear element its max |f| [N]; the rows of ``hb_frc.csv``."""
     fold_at = {f.index: f for f in result.folds}
+    static = has_mean(result)
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(["speed_rpm", "speed_hz", "stable", "fold"] + columns(table))
+        w.writerow(["speed_rpm", "speed_hz", "stable", "fold"] + columns(table, static))
         for i, speed in enumerate(result.speeds):
             fold = fold_at.get(i)
             row = [f"{speed * RPM:.6f}", f"{speed / (2 * np.pi):.6f}",
@@ -54,6 +63,7 @@ def write_csv(result, table: ForceTable, path: Path) -> Path:
                    f"{fold.kind} (sweep {fold.sweep})" if fold else ""]  # fmt: skip
             for j in range(len(table.supports)):
                 row += [f"{table.max[i, j]:.7e}"] + [f"{h:.7e}" for h in table.harmonics[i, j]]
+                row += [f"{table.dynamic_max[i, j]:.7e}"] if static else []
             w.writerow(row + [f"{f:.7e}" for f in table.element_max[i]])
     return Path(path)
 
@@ -177,11 +187,16 @@ def standard_keys(result, tables: list[ForceTable] | None = None) -> dict:
              for j, s in enumerate(first.supports)}  # fmt: skip
     element = {e: at(*best(lambda c, k, j=j: tables[k].element_max[:, j]), "force_N")
                for j, e in enumerate(first.elements)}  # fmt: skip
+    dynamic = {}
+    if has_mean(result) and tables:  # a static load: the casing force without its mean too
+        dynamic = {s: at(*best(lambda c, k, j=j: tables[k].dynamic_max[:, j]), "force_N")
+                   for j, s in enumerate(first.supports)}  # fmt: skip
     eps = {e: max(float(c.eps[:, c.eps_names.index(e)].max()) for c in curves if e in c.eps_names)
            for e in result.eps_names}  # fmt: skip
     jumps = {d: sorted({round(w * RPM, 3) for c in curves for w in c.jump_speeds[d]})
              for d in ("up", "down")}  # fmt: skip
-    return standard(peak, force, element, eps, jumps)
+    return {**standard(peak, force, element, eps, jumps),
+            **({"force_dynamic_max": dynamic} if dynamic else {})}  # fmt: skip
 
 
 def case_outputs(ctx, hb, result, supports, locs, options, reference) -> list[ForceTable]:

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
@@ -152,6 +152,7 @@ class PeriodicForce:
     max: float  # max over the period of |F| [N]
     harmonics: np.ndarray  # (H+1,) semi-major axis of each harmonic's force ellipse [N]; h=0: |F_0|
     elements: dict[str, float]  # max over the period of |f| per nonlinear element [N]
+    dynamic_max: float = float("nan")  # max over the period of |F − F_0| [N]: without the mean
 
 
 def samples_from_phasors(phasors: np.ndarray, speed: float, n_samples: int):
@@ -189,7 +190,8 @@ def periodic_force(
     harmonics = linear_ellipse_major(c[0], c[1])
     harmonics[0] = float(np.hypot(c[0, 0].real, c[1, 0].real))
     elements = {n: periodic_max(magnitude(f)) for n, f in own.items()}
-    return PeriodicForce(periodic_max(magnitude(F)), harmonics, elements)
+    dynamic = periodic_max(magnitude(F - spec[:, :1].real))
+    return PeriodicForce(periodic_max(magnitude(F)), harmonics, elements, dynamic)
 
 
 def periodic_max(values: np.ndarray) -> float:
@@ -213,6 +215,9 @@ class ForceTable:
     harmonics: np.ndarray  # (n, n_supports, H+1) force-ellipse semi-major axis per harmonic [N]
     elements: tuple[str, ...]  # every nonlinear element of the supports
     element_max: np.ndarray  # (n, n_elements) max over the period of |f| [N]
+    # (n, n_supports) max over the period of |F − F_0| [N]: the force without its mean (under
+    # a static load, max |F| includes the support's share of the load)
+    dynamic_max: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
 
 
 def periodic_forces(
@@ -225,15 +230,15 @@ def periodic_forces(
     n, H1 = P.shape[0], P.shape[1]
     elements = tuple(e.name for s in supports for e in s.elements)
     mx, harm = np.zeros((n, len(supports))), np.zeros((n, len(supports), H1))
-    emax = np.zeros((n, len(elements)))
+    emax, dyn = np.zeros((n, len(elements))), np.zeros((n, len(supports)))
     for i, w in enumerate(np.asarray(speeds, dtype=float)):
         found = {}
         for j, s in enumerate(supports):
             f = periodic_force(s, P[i, :, 2 * j : 2 * j + 2], float(w), n_samples)
-            mx[i, j], harm[i, j] = f.max, f.harmonics
+            mx[i, j], harm[i, j], dyn[i, j] = f.max, f.harmonics, f.dynamic_max
             found.update(f.elements)
         emax[i] = [found[e] for e in elements]
-    return ForceTable(tuple(s.name for s in supports), mx, harm, elements, emax)
+    return ForceTable(tuple(s.name for s in supports), mx, harm, elements, emax, dyn)
 
 
 # --- linear (complex) responses ------------------------------------------------------------------

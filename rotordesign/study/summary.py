@@ -7,6 +7,9 @@ standard summary keys its analysis returned (:mod:`rotordesign.analyses.summary_
     peak_<node>_m, peak_<node>_rpm              largest amplitude per output node and its speed
     force_max_<support>_N, force_max_<support>_rpm
                                                 largest force on the casing per support
+    force_dynamic_max_<support>_N, ..._rpm      hb under a static load: the same without the
+                                                force's mean (the support's share of the load),
+                                                comparable with a linear analysis' force
     element_force_max_<element>_N, ..._rpm      each nonlinear element's own (SFD: film force)
     quasiperiodic_max_<node>_m, ..._rpm         hb: the largest radius of the quasi-periodic
                                                 (torus) motion, where a torus was traced
@@ -18,7 +21,9 @@ standard summary keys its analysis returned (:mod:`rotordesign.analyses.summary_
     nonlinear_elements                          a linear analysis: each SFD / cubic support
                                                 "left out" or "linearised" (when it has any)
     verdict                                     PASS / FAIL of an analysis that judges the
-                                                design (api684: every criterion met)
+                                                design (api684: every criterion met; optimise:
+                                                feasible and verified, else why not)
+    optimum                                     optimise: the design variables at the optimum
     not_settled_rpm                             time, sweep: speeds where the motion did not
                                                 settle (its peaks are of that motion, not a
                                                 steady state); a sweep's "up: …; down: …"
@@ -45,6 +50,7 @@ _PAIRS = (  # standard key -> (column prefix, value key, value unit suffix)
     ("peak", "peak", "amplitude_m", "m"),
     ("force_max", "force_max", "force_N", "N"),
     ("element_force_max", "element_force_max", "force_N", "N"),
+    ("force_dynamic_max", "force_dynamic_max", "force_N", "N"),  # hb under a static load
     ("quasiperiodic_max", "quasiperiodic_max", "amplitude_m", "m"),  # hb with a torus branch
 )
 
@@ -61,8 +67,12 @@ def case_row(case_id: str, values: dict, record: dict | None) -> dict[str, str]:
             entry = entry or {}
             row[f"{prefix}_{name}_{unit}"] = _number(entry.get(value_key))
             row[f"{prefix}_{name}_rpm"] = _number(entry.get("rpm"))
-    if isinstance(summary.get("passed"), bool):  # an analysis' own judgement (api684)
+    if isinstance(summary.get("passed"), bool):  # an analysis' own judgement (api684, optimise)
         row["verdict"] = "PASS" if summary["passed"] else "FAIL"
+        if not summary["passed"] and isinstance(summary.get("verdict"), str):
+            row["verdict"] += f" ({summary['verdict']})"  # optimise: why (INFEASIBLE …)
+    if summary.get("optimum_text"):
+        row["optimum"] = summary["optimum_text"]
     note = summary.get("nonlinear_elements")  # a linear analysis: SFDs left out / linearised
     if note:
         row["nonlinear_elements"] = "; ".join(f"{k}: {v}" for k, v in note.items())
@@ -133,10 +143,14 @@ def format_rows(table: list[dict[str, str]]) -> list[str]:
         ]
         if r.get("verdict"):
             parts.append(r["verdict"])
+        if r.get("optimum"):
+            parts.append("optimum " + r["optimum"])
         peaks = [f"{c[5:-2]} {float(v) * 1e6:.3g} µm @ {_rpm(r, c[:-2])}" for c, v in r.items()
                  if c.startswith("peak_") and c.endswith("_m") and v]  # fmt: skip
         forces = [f"{c[10:-2]} {float(v):.4g} N @ {_rpm(r, c[:-2])}" for c, v in r.items()
                   if c.startswith("force_max_") and c.endswith("_N") and v]  # fmt: skip
+        dynamic = [f"{c[18:-2]} {float(v):.4g} N @ {_rpm(r, c[:-2])}" for c, v in r.items()
+                   if c.startswith("force_dynamic_max_") and c.endswith("_N") and v]  # fmt: skip
         eps = [f"{c[8:]} {float(v):.3f}" for c, v in r.items() if c.startswith("eps_max_") and v]
         qp = [f"{c[18:-2]} {float(v) * 1e6:.3g} µm @ {_rpm(r, c[:-2])}" for c, v in r.items()
               if c.startswith("quasiperiodic_max_") and c.endswith("_m") and v]  # fmt: skip
@@ -144,6 +158,8 @@ def format_rows(table: list[dict[str, str]]) -> list[str]:
             parts.append("peak " + ", ".join(peaks))
         if forces:
             parts.append("force on the casing " + ", ".join(forces))
+        if dynamic:
+            parts.append("without the static load " + ", ".join(dynamic))
         if qp:
             parts.append("quasi-periodic up to " + ", ".join(qp))
         if eps:
