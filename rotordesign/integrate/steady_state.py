@@ -8,15 +8,25 @@ Public API::
     orbit_amplitudes(y, n_revolutions, oversample=8)          # max orbit radius per location
 
 ``outputs`` is (n_dof, 2m): m locations, each a (v, w) column pair (e.g. ``rotor.placement(x)``).
-After revolution r the stroboscopic state x_r = (q, q̇/Ω) at phase 0 and the sampled orbits y_r at
-the outputs are compared with those m = 1 … ``max_period`` revolutions earlier. The change
-d_m(r) is turned into an error estimate d/(1 − ρ) with ρ the largest recent contraction ratio
-(a geometric tail bound, so a slowly decaying transient is not mistaken for a steady state). The
-smallest period m whose estimate falls below ``tol`` wins: m = 1 is synchronous, m ≥ 2 a
-subharmonic (accepted only if successive revolutions differ by more than
-``subharmonic_threshold``). If none does within ``max_revolutions`` (quasi-periodic or chaotic
-motion, or just slow decay) the result says so (``converged = False``) and still reports the last
-revolutions.
+The detection watches what the results are made of: the displacements sampled over each
+revolution at the outputs and at the nonlinear elements' local coordinates. After revolution r
+these samples are compared with those m = 1 … ``max_period`` revolutions earlier; the largest
+change d_m(r), relative to the size of the orbit (its largest coordinate from the axis, or from
+its mean position where amplitudes are measured about the mean), is turned into an error
+estimate d/(1 − ρ) with ρ the largest recent contraction ratio (a geometric tail bound, so a
+slowly decaying transient is not mistaken for a steady state). The smallest period m whose
+estimate falls below ``tol`` wins: m = 1 is synchronous, m ≥ 2 a subharmonic, accepted only if
+it is the motion's own period (the changes over each divisor of m, 1 included, exceed
+``subharmonic_threshold``) and the one-revolution change no longer converges. If none does within
+``max_revolutions`` (quasi-periodic or chaotic motion, or just slow decay) the result says so
+(``converged = False``) and still reports the last revolutions.
+
+The full state (q, q̇/Ω) is not compared: without stiffness-proportional damping the shaft's
+highest modes (measured on a new user's rotor with β = 0: 1e5 Hz modes, which Newmark's average
+acceleration does not damp and shows just below the sampling Nyquist frequency, at 6.0 kHz)
+ring on for thousands of revolutions, with displacements of 1e-9 of the orbit at the outputs
+but velocities ω/Ω times larger: the state's change over two revolutions stayed at 3e-4 … 3e-3
+through 1500 revolutions of a period-2 orbit whose outputs repeated to 5e-9.
 
 The amplitude at a location is the maximum orbit radius √(v² + w²) over the period, evaluated
 on the trigonometric interpolant of the samples (so it does not depend on where samples fall);
@@ -45,7 +55,7 @@ from rotordesign.system import SecondOrderSystem
 @dataclass(frozen=True)
 class SteadyStateOptions:
     steps_per_revolution: int = 128
-    tol: float = 1e-5  # estimated relative error of the periodic state
+    tol: float = 1e-5  # estimated error of the watched motion, relative to the orbit size
     min_revolutions: int = 3
     max_revolutions: int = 400
     max_period: int = 4  # longest subharmonic period looked for [revolutions]
@@ -63,7 +73,7 @@ class SteadyState:
     converged: bool
     period: int  # revolutions per period (1 synchronous, ≥ 2 subharmonic); 0 if not converged
     revolutions: int  # revolutions integrated until detection (or the limit)
-    error: float  # estimated relative error of the periodic state
+    error: float  # estimated error of the watched motion, relative to the orbit size
     t: np.ndarray  # (N,) sample times of the kept revolutions, from their start [s]
     y: np.ndarray  # (N, 2m) outputs at those times [m]
     amplitudes: np.ndarray  # (m,) max orbit radius per location over the period [m]
@@ -186,25 +196,30 @@ def steady_state(
     nsteps, period_T = opt.steps_per_revolution, 2 * np.pi / speed
     dt = period_T / nsteps
     depth = max(opt.max_period, opt.keep_revolutions)
-    strobes = deque([np.concatenate([q0, v0 / speed])], maxlen=depth + 1)
+    m_out = outputs.shape[1]
+    watched = np.hstack([outputs, system.placement]) if system.n_local else outputs
+    if not watched.shape[1]:  # nothing to watch: every displacement DOF
+        watched = np.eye(n)
+    recent: deque = deque(maxlen=opt.max_period + 1)  # (samples, size) of the watched motion
     orbits: deque = deque(maxlen=depth)
     changes = {m: [] for m in range(1, opt.max_period + 1)}
     history, best = [], (np.inf, 0)
-    loads = _SupportLoads(supports, outputs.shape[1], speed, depth)
+    loads = _SupportLoads(supports, watched.shape[1], speed, depth)
     state = integrator.init(system, speed, q0, v0, 0.0)
     for rev in range(1, opt.max_revolutions + 1):
         if supports:
-            state, y = integrator.march(state, dt, nsteps, loads.outputs(outputs), velocities=True)
+            state, y = integrator.march(state, dt, nsteps, loads.outputs(watched), velocities=True)
             y = loads.record(y)
         else:
-            state, y = integrator.march(state, dt, nsteps, outputs)
+            state, y = integrator.march(state, dt, nsteps, watched)
+        recent.append((y[:-1], _size(y[:-1], about_mean)))
+        y = y[:, :m_out]
         orbits.append(y[:-1])
         end = y[-1:]  # the revolution's end point: the next one's start
-        strobes.append(np.concatenate([state.q, state.v / speed]))
         history.append(segment_amplitudes(y, about_mean=about_mean))  # one rev: not periodic
         for m in changes:
-            if len(orbits) > m and len(strobes) > m:
-                changes[m].append(_change(strobes, orbits, m))
+            if len(recent) > m:
+                changes[m].append(_change(recent, m))
         best = _detect(changes, rev, opt)
         if best[0] < opt.tol and rev >= opt.min_revolutions:
             break
@@ -300,17 +315,30 @@ class _SupportLoads:
         }
 
 
-def _change(strobes: deque, orbits: deque, m: int) -> float:
-    """Relative change of the stroboscopic state and of the orbits over m revolutions."""
-    x1, x0 = strobes[-1], strobes[-1 - m]
-    ds = np.abs(x1 - x0).max() / max(np.abs(x1).max(), 1e-300)
-    y1, y0 = orbits[-1], orbits[-1 - m]
-    do = np.abs(y1 - y0).max() / max(np.abs(y1).max(), 1e-300)
-    return float(max(ds, do))
+def _size(y: np.ndarray, about_mean: bool) -> float:
+    """Size of one revolution's watched motion y (N, c): its largest coordinate, from the axis
+    or (``about_mean``) from the revolution's mean position, as the amplitudes are measured.
+
+    Floored at √ε times the largest displacement from the axis: a rotor held still off the
+    axis (no excitation) has no orbit to be relative to, only round-off about its position."""
+    far = float(np.abs(y).max(initial=0.0))
+    if not about_mean:
+        return max(far, 1e-300)
+    near = float(np.abs(y - y.mean(axis=0)).max(initial=0.0))
+    return max(near, np.sqrt(np.finfo(float).eps) * far, 1e-300)
+
+
+def _change(recent: deque, m: int) -> float:
+    """Largest change of the watched displacements (outputs and nonlinear coordinates) sample by
+    sample between the last revolution and the one m earlier, relative to the larger of the two
+    revolutions' sizes (:func:`_size`; symmetric, so a period-2 motion's d₁ does not alternate)."""
+    (y1, s1), (y0, s0) = recent[-1], recent[-1 - m]
+    return float(np.abs(y1 - y0).max(initial=0.0) / max(s1, s0))
 
 
 def _detect(changes: dict[int, list[float]], rev: int, opt: SteadyStateOptions):
-    """(error estimate, period) of the smallest period whose tail bound is below tol."""
+    """(error estimate, period) of the smallest period whose tail bound is below tol (a
+    subharmonic one only if :func:`_subharmonic`)."""
     best = (np.inf, 0)
     for m, d in changes.items():
         if len(d) < 2 * m + 1:
@@ -319,7 +347,7 @@ def _detect(changes: dict[int, list[float]], rev: int, opt: SteadyStateOptions):
         ratios = [d[-1 - j] / max(d[-1 - j - m], 1e-300) for j in range(min(3, len(d) - m))]
         rho = min(max(ratios), 0.99)
         err = d[-1] / (1 - rho)
-        if m > 1 and not _stalled(changes[1], opt.subharmonic_threshold):
+        if m > 1 and not _subharmonic(changes, m, opt.subharmonic_threshold):
             continue
         if err < opt.tol:
             return err, m
@@ -328,12 +356,19 @@ def _detect(changes: dict[int, list[float]], rev: int, opt: SteadyStateOptions):
     return best
 
 
-def _stalled(d1: list[float], threshold: float) -> bool:
-    """Successive revolutions differ clearly and no longer converge: a true subharmonic.
+def _subharmonic(changes: dict[int, list[float]], m: int, threshold: float) -> bool:
+    """The motion's own period is m revolutions, not a divisor of it, and it no longer converges.
 
-    Guards against a decaying transient that happens to be nearly m-periodic.
+    Of a period-m motion each k-revolution change d_k is itself m-periodic, not constant
+    (period 3: d₁ = |A − B|, |B − C|, |C − A|). A shorter period k dividing m (a period-2 motion
+    is 4-periodic too) shows as every d_k of the last m revolutions below ``threshold``; each of
+    the last three d₁ is compared with the one m revolutions earlier, which a decaying transient
+    that happens to be nearly m-periodic does not match.
     """
-    if len(d1) < 4 or d1[-1] < threshold:
+    d1 = changes[1]
+    if len(d1) < m + 3:
         return False
-    ratios = np.array(d1[-3:]) / np.array(d1[-4:-1])
+    if any(max(changes[k][-m:]) < threshold for k in range(1, m) if m % k == 0):
+        return False
+    ratios = np.array(d1[-3:]) / np.array(d1[-3 - m : -m])
     return bool(np.all(np.abs(ratios - 1.0) < 0.05))
