@@ -231,3 +231,13 @@ def test_an_unsettled_time_run_is_flagged_in_the_summary_row(tmp_path):
     assert case_row("s", {}, {"status": "done", "summary": sweep_summary})["not_settled_rpm"] == (
         "up: 3420"
     )
+
+
+def test_a_one_speed_bistable_band_reads_as_one_speed():
+    """A stepped sweep whose directions differ at one grid speed gives the band [6200, 6200]:
+    summary.csv says "6200", not "6200-6200" (a new user's remark); a wider band stays lo-hi."""
+    from rotordesign.study.summary import case_row
+
+    summary = {"bistable_rpm": [[6200.0, 6200.0], [3400.0, 3460.0]]}
+    row = case_row("s", {}, {"status": "done", "summary": summary})
+    assert row["bistable_rpm"] == "6200 3400-3460"

@@ -29,7 +29,7 @@ class Options:
     n_speeds: int = 61
     directions: tuple[str, ...] = ("up", "down")
     steps_per_revolution: int = 128
-    tol: float = 1e-4  # estimated relative error of each periodic state
+    tol: float = 1e-4  # periodic when the watched displacements repeat to this × the orbit
     max_revolutions: int = 300
     max_period: int = 4
     integrator: str = "newmark"  # "newmark" | "idas" | "cvodes"

@@ -35,7 +35,7 @@ FIGURE_REVOLUTIONS = 30  # the figure draws at most the last 30 kept revolutions
 class Options:
     speeds_rpm: tuple[float, ...] = (3000.0,)
     steps_per_revolution: int = 128
-    tol: float = 1e-5  # estimated relative error of the periodic state
+    tol: float = 1e-5  # periodic when the watched displacements repeat to this × the orbit size
     max_revolutions: int = 400
     max_period: int = 4  # longest subharmonic looked for [revolutions]
     keep_revolutions: int = 8  # revolutions written and drawn

@@ -81,8 +81,7 @@ def case_row(case_id: str, values: dict, record: dict | None) -> dict[str, str]:
     jumps = summary.get("jump_rpm") or {}
     row["jump_up_rpm"] = " ".join(_number(w) for w in jumps.get("up", []))
     row["jump_down_rpm"] = " ".join(_number(w) for w in jumps.get("down", []))
-    row["bistable_rpm"] = " ".join(f"{_number(a)}-{_number(b)}"
-                                   for a, b in summary.get("bistable_rpm") or [])  # fmt: skip
+    row["bistable_rpm"] = " ".join(_band(a, b) for a, b in summary.get("bistable_rpm") or [])
     if summary.get("unstable_rpm"):  # hb: bands with no stable periodic response
         row["unstable_rpm"] = " ".join(f"{a:.0f}-{b:.0f}" for a, b in summary["unstable_rpm"])
     unsettled = summary.get("not_settled_rpm")
@@ -104,6 +103,12 @@ def case_row(case_id: str, values: dict, record: dict | None) -> dict[str, str]:
     if isinstance(summary.get("min_log_dec"), float):
         row["min_log_dec"] = _number(summary["min_log_dec"])
     return row
+
+
+def _band(a, b) -> str:
+    """A band of speeds "lo-hi"; one speed (a stepped sweep differing at one grid speed) as
+    itself, not "6200-6200"."""
+    return _number(a) if a == b else f"{_number(a)}-{_number(b)}"
 
 
 def _number(v) -> str:
