@@ -64,12 +64,7 @@ def test_peak_gradient_matches_central_differences():
     e = ev.evaluate(p)
     peak = e.top("amplitude_d2")
     assert not peak.boundary and peak.stationarity < 1e-6
-    for i, h in enumerate((1e-8, 1e-5)):
-        dp = np.zeros(2)
-        dp[i] = h
-        fd = (ev.evaluate(p + dp, False).top("amplitude_d2").value
-              - ev.evaluate(p - dp, False).top("amplitude_d2").value) / (2 * h)  # fmt: skip
-        assert peak.gradient[i] == pytest.approx(fd, rel=1e-4)
+    assert_peak_gradient(ev, p, peak)
     # the ε peak at the SFD (own location, divided by C) as well, w.r.t. C
     h = 1e-8
     eps = [ev.evaluate(p + [s * h, 0], False).top("eps_s2").value for s in (1, -1)]
@@ -282,12 +277,7 @@ def test_gravity_amplitude_gradient_matches_central_differences(gravity_case):
     harmonic). Reference: central differences of the re-traced, re-refined peak."""
     ds, ev, p = gravity_case
     peak = ev.evaluate(p).top("amplitude_d2")
-    for i, h in enumerate((1e-8, 1e-5)):
-        dp = np.zeros(2)
-        dp[i] = h
-        fd = (ev.evaluate(p + dp, False).top("amplitude_d2").value
-              - ev.evaluate(p - dp, False).top("amplitude_d2").value) / (2 * h)  # fmt: skip
-        assert peak.gradient[i] == pytest.approx(fd, rel=1e-4)
+    assert_peak_gradient(ev, p, peak)
 
 
 def test_gravity_verification_agrees_with_newmark(gravity_case):
@@ -403,3 +393,14 @@ def test_an_infeasible_optimum_says_so_in_the_study_summary():
     assert "FAIL (INFEASIBLE" in line and "optimum support2.sfd.C = 94.4 µm" in line
     ok = case_row("base", {}, {"status": "done", "summary": {**summary, "passed": True}})
     assert ok["verdict"] == "PASS"
+
+
+def assert_peak_gradient(ev, p, peak, steps=(1e-8, 1e-5)) -> None:
+    """The peak's gradient against central differences of the re-traced, re-refined peak
+    (step ``steps[i]`` in variable i: C in m, a position in m)."""
+    for i, h in enumerate(steps):
+        dp = np.zeros(len(p))
+        dp[i] = h
+        fd = (ev.evaluate(p + dp, False).top("amplitude_d2").value
+              - ev.evaluate(p - dp, False).top("amplitude_d2").value) / (2 * h)  # fmt: skip
+        assert peak.gradient[i] == pytest.approx(fd, rel=1e-4)
