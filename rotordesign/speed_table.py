@@ -7,7 +7,8 @@ imported from ROSS sees the same coefficients at every speed:
 
 * inside the table: PCHIP, the shape-preserving piecewise cubic Hermite interpolant (passes
   through every tabulated value, no overshoot, C¹ in the speed), one interpolant per entry;
-* two points: the straight line through them; one point: a constant;
+* two points: the straight line through them; one point, or rows that are all equal: a
+  constant (:func:`rows_equal`, the one test of "constant" the model's assembly uses too);
 * outside the table: linear extrapolation from the end slope of the interpolant.
 
 ``interpolation="linear"`` selects piecewise-linear interpolation (and extrapolation) instead.
@@ -25,6 +26,17 @@ from scipy.interpolate import PchipInterpolator
 INTERPOLATIONS = ("pchip", "linear")
 
 
+def rows_equal(values) -> bool:
+    """True if every row of a table (values[i] at speeds[i]) is the first: one row, or rows
+    that are all equal. Such a table is a constant, the same at every speed (in and outside it,
+    whatever the interpolation). The one definition of "constant": :attr:`SpeedTable.constant`
+    and :attr:`rotordesign.model.config.LinearCoefficients.tabulated` (which decides whether a
+    bearing goes into K and C or is added per speed) both use it, so that no table is in
+    neither place."""
+    values = np.asarray(values, dtype=float)
+    return bool(np.all(values == values[:1]))
+
+
 @dataclass(frozen=True)
 class SpeedTable:
     """``values`` (n_speeds, ...) at strictly increasing ``speeds`` (n_speeds,) [rad/s]."""
@@ -33,6 +45,7 @@ class SpeedTable:
     values: np.ndarray
     interpolation: str = "pchip"
     _pieces: tuple = field(init=False, repr=False, compare=False)
+    _constant: bool = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         speeds = np.asarray(self.speeds, dtype=float).ravel()
@@ -50,8 +63,10 @@ class SpeedTable:
             raise ValueError("the speeds of a table must be strictly increasing")
         object.__setattr__(self, "speeds", speeds)
         object.__setattr__(self, "values", values)
+        constant = rows_equal(values)
+        object.__setattr__(self, "_constant", constant)
         pieces = None
-        if speeds.size >= 3 and self.interpolation == "pchip":
+        if not constant and speeds.size >= 3 and self.interpolation == "pchip":
             curve = PchipInterpolator(speeds, values, axis=0, extrapolate=False)
             slope = curve.derivative()
             pieces = (curve, slope, slope(speeds[0]), slope(speeds[-1]))
@@ -59,12 +74,13 @@ class SpeedTable:
 
     @property
     def constant(self) -> bool:
-        return self.speeds.size == 1
+        """True if the value is the same at every speed (:func:`rows_equal`)."""
+        return self._constant
 
     def __call__(self, speed: float) -> np.ndarray:
         """The interpolated value at spin speed ``speed`` [rad/s]."""
         s, v = self.speeds, self.values
-        if s.size == 1:
+        if self._constant:
             return v[0].copy()
         if self._pieces is None:  # piecewise linear, the end segments extended
             i = int(np.clip(np.searchsorted(s, speed, side="right") - 1, 0, s.size - 2))
@@ -80,7 +96,7 @@ class SpeedTable:
     def derivative(self, speed: float) -> np.ndarray:
         """d(value)/dΩ at ``speed`` [per rad/s] (one-sided at the table's knots where linear)."""
         s, v = self.speeds, self.values
-        if s.size == 1:
+        if self._constant:
             return np.zeros_like(v[0])
         if self._pieces is None:
             i = int(np.clip(np.searchsorted(s, speed, side="right") - 1, 0, s.size - 2))

@@ -163,3 +163,120 @@ def test_tabulated_seal_is_added_per_speed_and_nowhere_else():
     D = system.damping(6000 / RPM).toarray()
     D_ref = without.C.toarray() + 6000 / RPM * without.G.toarray() + 50.0 * B @ B.T
     np.testing.assert_allclose(D, D_ref, atol=1e-9)
+
+
+# --- a table of one row, or of equal rows, is a constant bearing (trial D, e06) ----------------
+def _compressor(brg_a: dict, brg_b: dict | None = None, seals: dict | None = None) -> dict:
+    """The new user's compressor (trial D) without its SFD: brgA as given, brgB constant."""
+    data = {
+        "name": "compressor",
+        "material": {"E": 2.07e11, "rho": 7850, "poisson": 0.29},
+        "beam": "timoshenko",
+        "shaft": [{"length": 0.10, "outer_radius": 0.035}, {"length": 0.15, "outer_radius": 0.04},
+                  {"length": 0.55, "outer_radius": 0.045}, {"length": 0.15, "outer_radius": 0.04},
+                  {"length": 0.15, "outer_radius": 0.035}],
+        "mesh": {"max_element_length": 0.05},
+        "masses": {"imp1": {"position": 0.40, "m": 14.0, "J_d": 0.09, "J_p": 0.16},
+                   "imp2": {"position": 0.55, "m": 14.0, "J_d": 0.09, "J_p": 0.16},
+                   "imp3": {"position": 0.70, "m": 14.0, "J_d": 0.09, "J_p": 0.16}},
+        "supports": {"brgA": {"position": 0.10, **brg_a},
+                     "brgB": {"position": 1.00, **(brg_b or {"k_b": 1.0e7, "c_b": 2.0e3})}},
+        "damping": {"modal": {"zeta": 0.005}},
+    }  # fmt: skip
+    if seals:
+        data["seals"] = seals
+    return data
+
+
+CONSTANT_A = {"k_vv": 5.5e7, "k_ww": 1.0e8, "c_vv": 3.0e4, "c_ww": 4.5e4}
+
+
+def test_a_one_row_table_is_the_constant_bearing():
+    """The user's brgA written as a table of one row (speed_rpm: [8000]) gave a rotor without
+    brgA (in neither K nor the speed-dependent elements: a rigid-body pair, ζ = 0.005 on every
+    mode, a 2.5 Hz mode). Reference: the same coefficients written as numbers."""
+    from rotordesign.model.yaml_io import model_from_mapping
+
+    one_row = {"speed_rpm": [8000], **{k: [v] for k, v in CONSTANT_A.items()}}
+    table = model_from_mapping(_compressor(one_row), "one_row.yaml")
+    const = model_from_mapping(_compressor(CONSTANT_A), "const.yaml")
+    speed = 8000 / RPM
+    got, want = (natural_frequencies(m, speed, n_modes=8) for m in (table, const))
+    assert len(got) == len(want) == 8
+    np.testing.assert_allclose([m.hz for m in got], [m.hz for m in want], rtol=1e-12)
+    np.testing.assert_allclose(
+        [m.damping_ratio for m in got], [m.damping_ratio for m in want], rtol=1e-9
+    )
+    assert not table.support("brgA").tabulated
+
+
+def _zeroed(item):
+    """``item`` (a support or seal) at its position with no coefficients at all."""
+    none = dict.fromkeys(("k_vv", "k_ww", "k_vw", "k_wv", "c_vv", "c_ww", "c_vw", "c_wv"))
+    return dataclasses.replace(item, **none, k_b=0.0, c_b=0.0, speeds=())
+
+
+SFD = {"sfd": {"mu": 0.015, "R": 0.06, "L": 0.025, "C": 1.0e-4}}
+# (brgA, brgB, seals), the item under test, its (k, c) at 6000 rpm written out by hand
+EVERY_KIND = {
+    "numbers": (CONSTANT_A, None, None, "brgA", [[5.5e7, 0], [0, 1e8]], [[3e4, 0], [0, 4.5e4]]),
+    "one row": ({"speed_rpm": [8000], "k_vv": [5.5e7], "k_ww": [1.0e8], "c_vv": [3e4],
+                 "c_ww": [4.5e4]}, None, None, "brgA", [[5.5e7, 0], [0, 1e8]],
+                [[3e4, 0], [0, 4.5e4]]),
+    "equal rows": ({"speed_rpm": [0, 6000, 12000], "k_vv": [5.5e7] * 3, "k_ww": 1.0e8,
+                    "k_vw": [1e6] * 3, "c_b": [3e4] * 3}, None, None, "brgA",
+                   [[5.5e7, 1e6], [0, 1e8]], [[3e4, 0], [0, 3e4]]),
+    "k equal rows, c varying": ({"speed_rpm": [0, 6000, 12000], "k_b": [5.5e7] * 3,
+                                 "c_vv": [1e4, 3e4, 4e4], "c_ww": 4.5e4}, None, None, "brgA",
+                                [[5.5e7, 0], [0, 5.5e7]], [[3e4, 0], [0, 4.5e4]]),
+    "varying": ({"speed_rpm": [0, 6000, 12000], "k_vv": [5e7, 5.5e7, 6e7], "k_ww": 1.0e8,
+                 "c_b": 3e4}, None, None, "brgA", [[5.5e7, 0], [0, 1e8]], [[3e4, 0], [0, 3e4]]),
+    "SFD support, k_b c_b one row": (CONSTANT_A, {"speed_rpm": [8000], "k_b": [1e7],
+                                                  "c_b": [2e3], **SFD}, None, "brgB",
+                                     [[1e7, 0], [0, 1e7]], [[2e3, 0], [0, 2e3]]),
+    "SFD support, k_b equal rows": (CONSTANT_A, {"speed_rpm": [0, 9000], "k_b": [1e7, 1e7],
+                                                 **SFD}, None, "brgB", [[1e7, 0], [0, 1e7]],
+                                    [[0, 0], [0, 0]]),
+    "seal one row": (CONSTANT_A, None, {"g": {"position": 0.55, "speed_rpm": [6000],
+                                              "k_vw": [2e5], "k_wv": [-2e5], "c_b": [50.0]}},
+                     "g", [[0, 2e5], [-2e5, 0]], [[50, 0], [0, 50]]),
+    "seal equal rows": (CONSTANT_A, None, {"g": {"position": 0.55, "speed_rpm": [0, 9000],
+                                                 "k_b": [1e5, 1e5], "c_vv": [50.0, 50.0]}},
+                        "g", [[1e5, 0], [0, 1e5]], [[50, 0], [0, 0]]),
+    "seal varying": (CONSTANT_A, None, {"g": {"position": 0.55, "speed_rpm": [0, 6000, 9000],
+                                              "k_b": [1e5, 2e5, 4e5]}}, "g",
+                     [[2e5, 0], [0, 2e5]], [[0, 0], [0, 0]]),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("kind", sorted(EVERY_KIND))
+def test_every_bearing_and_seal_is_in_K_and_C_or_added_per_speed_exactly_once(kind):
+    """Reference: the same rotor with the item's coefficients zeroed (same mesh), and its 2×2
+    k, c at 6000 rpm written out by hand (a table knot: PCHIP passes through it):
+    K(Ω) − K_without = B k Bᵀ and D(Ω) − D_without = B c Bᵀ, so the item counts once — not
+    twice (in K and per speed), not never (the one-row table did). A table whose rows differ
+    is added per speed, any other is in K and C."""
+    from rotordesign.model.yaml_io import model_from_mapping
+
+    brg_a, brg_b, seals, name, k, c = EVERY_KIND[kind]
+    data = _compressor(brg_a, brg_b, seals)
+    data["damping"] = "none"  # modal damping would follow K: compare the elements alone
+    m = model_from_mapping(data, f"{kind}.yaml")
+    items = {s.name: s for s in m.supports + m.seals}
+    if name in {s.name for s in m.seals}:
+        without = dataclasses.replace(m, seals=tuple(_zeroed(s) for s in m.seals))
+    else:
+        without = dataclasses.replace(
+            m, supports=tuple(_zeroed(s) if s.name == name else s for s in m.supports)
+        )
+    system, bare = rotor_system(m, nonlinear=False), rotor_system(without, nonlinear=False)
+    speed = 6000 / RPM
+    B = np.column_stack(point_vectors(assemble(m).nodes, items[name].position)[:2])
+    K, K0 = (s.stiffness(speed).toarray() for s in (system, bare))
+    D, D0 = (s.damping(speed).toarray() for s in (system, bare))
+    scale = 1e-13 * np.abs(K0).max()
+    np.testing.assert_allclose(K - K0, B @ np.array(k) @ B.T, atol=scale)
+    np.testing.assert_allclose(D - D0, B @ np.array(c) @ B.T, atol=1e-13 * np.abs(D0).max())
+    varying = kind in ("varying", "seal varying", "k equal rows, c varying")
+    assert items[name].tabulated == varying
+    assert [e.support for e in system.speed_dependent] == ([name] if varying else [])

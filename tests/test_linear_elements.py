@@ -62,6 +62,23 @@ def test_linear_and_constant_tables():
         SpeedTable([1.0, 1.0], [1.0, 2.0])
 
 
+@pytest.mark.parametrize("interpolation", ["pchip", "linear"])
+def test_a_table_of_equal_rows_is_constant(interpolation):
+    """Reference: the row itself, bit for bit, at every speed in and outside the table, and a
+    zero Ω-derivative; one row differing makes it speed-dependent (one test, rows_equal, for
+    the SpeedTable and the model's ``tabulated``)."""
+    row = np.array([[5.5e7, 1e6], [-1e6, 1e8]])
+    for n in (1, 2, 3, 5):
+        table = SpeedTable(np.linspace(100.0, 900.0, n), np.repeat(row[None], n, 0), interpolation)
+        assert table.constant
+        for speed in (0.0, 100.0, 333.3, 900.0, 2000.0):
+            assert np.array_equal(table(speed), row)
+            assert np.array_equal(table.derivative(speed), np.zeros((2, 2)))
+    values = np.repeat(row[None], 3, 0)
+    values[2, 0, 1] *= 1 + 1e-15
+    assert not SpeedTable([0.0, 1.0, 2.0], values, interpolation).constant
+
+
 def test_rotor_system_support_elements_are_the_supports_stiffness_and_damping():
     """Reference: an independent assembly of the same rotor with every k_b, c_b set to zero —
     K − Σ B k Bᵀ and C − Σ B c Bᵀ must equal its matrices."""

@@ -11,6 +11,8 @@ from typing import Literal
 
 import numpy as np
 
+from rotordesign.speed_table import rows_equal
+
 
 @dataclass(frozen=True)
 class Material:
@@ -121,7 +123,9 @@ class LinearCoefficients:
     isotropic shorthand ``k_b`` (``c_b``) of the item, a cross-coupled one is 0. With ``speeds``
     (the table's spin speeds, strictly increasing [rad/s]; files give ``speed_rpm``) a
     coefficient may be a tuple of one value per speed, interpolated by ``interpolation``
-    (:mod:`rotordesign.speed_table`: "pchip" as ROSS, or "linear").
+    (:mod:`rotordesign.speed_table`: "pchip" as ROSS, or "linear"). A table of one row, or
+    whose rows are all equal, is a constant bearing (:attr:`tabulated` is False): it goes into
+    K and C like coefficients written as numbers.
     """
 
     k_vv: Coefficient = None  # [N/m]
@@ -136,9 +140,21 @@ class LinearCoefficients:
     interpolation: Literal["pchip", "linear"] = "pchip"
 
     @property
-    def tabulated(self) -> bool:
-        """True if some coefficient changes with the speed (a tuple over ``speeds``)."""
+    def has_table(self) -> bool:
+        """True if some coefficient is written as a list over ``speeds`` (a tuple)."""
         return any(isinstance(getattr(self, n), tuple) for n in COEFFICIENTS)
+
+    @property
+    def tabulated(self) -> bool:
+        """True if the coefficients change with the speed: a table whose rows differ. False for
+        numbers and for a table of one row or of equal rows (a constant: in K and C). The test
+        is :func:`rotordesign.speed_table.rows_equal` on :meth:`matrices`, the same the
+        SpeedTables of these matrices use for ``constant``: every bearing and seal is either
+        in K and C (not tabulated) or a speed-dependent element (tabulated), never neither."""
+        if not self.has_table:
+            return False
+        k, c = self.matrices()
+        return not (rows_equal(k) and rows_equal(c))
 
     @property
     def isotropic(self) -> bool:
@@ -147,7 +163,7 @@ class LinearCoefficients:
 
     def matrices(self) -> tuple[np.ndarray, np.ndarray]:
         """(k, c), each (n_speeds, 2, 2): one row per table speed, or one row if constant."""
-        n = len(self.speeds) if self.tabulated else 1
+        n = len(self.speeds) if self.has_table else 1
         out = []
         for kind, shorthand in (("k", self.k_b), ("c", self.c_b)):  # type: ignore[attr-defined]
             table = np.zeros((n, 2, 2))

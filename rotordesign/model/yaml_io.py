@@ -350,7 +350,7 @@ def _check_coefficients(s, f: str, p: str) -> None:
             if len(value) != n:
                 raise InputError(f, join(p, name), f"expected {n} values (one per speed_rpm), "
                                  f"got {len(value)}")  # fmt: skip
-    if n and not s.tabulated:
+    if n and not s.has_table:
         raise InputError(f, join(p, "speed_rpm"), "given, but no coefficient is a list over it")
 
 
