@@ -169,9 +169,10 @@ def _warn(lines: list[str]) -> None:
 def _load_any(path: str):
     """(study or None, model) for a model or study file."""
     from rotordesign.errors import InputError
-    from rotordesign.model.yaml_io import model_from_mapping, read_yaml
+    from rotordesign.model.yaml_io import model_from_mapping, not_a_ross_file, read_yaml
     from rotordesign.study.schema import is_study_mapping, load_study
 
+    not_a_ross_file(path)  # a ROSS rotor file: say how to convert it (import-ross)
     data = read_yaml(path)
     if is_study_mapping(data):
         study = load_study(path)
@@ -384,13 +385,14 @@ def _import_ross(args: argparse.Namespace) -> int:
 
 def _run(args: argparse.Namespace) -> int:
     from rotordesign.errors import InputError
-    from rotordesign.model.yaml_io import model_from_mapping, read_yaml
+    from rotordesign.model.yaml_io import model_from_mapping, not_a_ross_file, read_yaml
     from rotordesign.study.report import format_report
     from rotordesign.study.runner import results_folder, run_study
     from rotordesign.study.schema import is_study_mapping, load_study, study_warnings
 
     paths, models = [], []
     for path in args.studies:  # every input valid before any case runs
+        not_a_ross_file(path)  # a ROSS rotor file: say how to convert it (import-ross)
         data = read_yaml(path)
         if is_study_mapping(data):
             paths.append(path)

@@ -184,3 +184,92 @@ def test_campbell_follows_the_modes_that_emerge_at_speed(tmp_path):
     for f, d in zip(hz, log_dec, strict=True):
         (b,) = np.flatnonzero(np.abs(camp.hz[2] / f - 1) < 1e-6)
         assert camp.log_dec[2, b] == pytest.approx(d, rel=1e-6)
+
+
+def test_tags_keep_their_case(tmp_path):
+    """Reference: the tags in the file. ``brgA`` stays ``brgA`` (it was ``brga``); a blank,
+    which field paths cannot carry on a command line, becomes ``_``; case-different tags are
+    different names."""
+    text = (DATA / "rotor_three_disks.toml").read_text()
+    text = text.replace('tag = "Bearing 0"', 'tag = "brgA"').replace('tag = "Bearing 1"',
+                                                                     'tag = "brga"')  # fmt: skip
+    path = tmp_path / "tags.toml"
+    path.write_text(text)
+    mapping, _ = read_ross(path)
+    assert list(mapping["supports"]) == ["brgA", "brga", "Bearing_2"]
+    assert list(mapping["masses"]) == ["Disk_0", "Disk_1", "Disk_2"]
+    model = model_from_mapping(mapping, str(path))
+    assert model.support("brgA").position == 0.0
+
+
+@pytest.mark.parametrize(("rad_s", "rpm"), [
+    (1256.6370614359173, 12000.0),  # the product is 12000.000000000002
+    (418.87902047863906, 4000.0),  # 3999.9999999999995
+    (628.3185307179587, 6000.0),  # 6000.000000000001
+    (0.0, 0.0),
+    (100.0, 954.929658551372),  # no round rpm: the shortest that reads back
+    (418.8790204788, 4000.000000001537),  # ROSS's value is 1.6e-10 rad/s off 4000 rpm: kept
+])  # fmt: skip
+def test_speeds_in_rpm_without_the_conversions_round_off(rad_s, rpm):
+    """Reference: the rpm written by hand, and the model reader's conversion rpm / RPM giving
+    back ROSS's stored rad/s to 2 ulp."""
+    from rotordesign.model.ross_import import rpm_of
+
+    assert rpm_of(rad_s) == rpm
+    assert abs(rpm / RPM - rad_s) <= 2 * np.spacing(rad_s)
+
+
+def test_written_speed_tables_read_clean(tmp_path):
+    """Reference: the compressor's two bearing tables over 4000 … 11000 rpm in 1000 rpm steps
+    and its seal's over 2000 … 12000 rpm as the YAML text (6000.000000000001,
+    11000.000000000002, 12000.000000000002 before); read back at ROSS's rad/s by the 1e-15
+    round trip above. (Its other seals' speeds ROSS stored 1.6e-10 rad/s off round rpm: they
+    keep their digits, 4000.000000001537, ...)"""
+    converted("compressor_example", tmp_path)
+    text = (tmp_path / "compressor_example.yaml").read_text()
+    bearings = ", ".join(f"{r:.1f}" for r in range(4000, 12000, 1000))
+    seal = ", ".join(f"{r:.1f}" for r in range(2000, 14000, 2000))
+    assert text.count(f"speed_rpm: [{bearings}]") == 2
+    assert text.count(f"speed_rpm: [{seal}]") == 1
+
+
+def test_a_table_the_same_at_every_speed_is_written_as_numbers(tmp_path):
+    """A ROSS bearing whose coefficients are equal at all its speeds: numbers, no speed_rpm
+    (the written file was an input error before: speed_rpm without a list over it)."""
+    text = (DATA / "rotor_three_disks.toml").read_text()
+    text = text.replace("kxx = [ 1000000.0,]", "kxx = [ 1000000.0, 1000000.0,]\n"
+                        "speed = [ 0.0, 1000.0,]", 1)  # fmt: skip
+    for key in ("cxx", "cxy", "cyx", "cyy", "kxy", "kyx", "kyy"):
+        value = "1000000.0" if key == "kyy" else "0.0"
+        text = text.replace(f"{key} = [ {value},]", f"{key} = [ {value}, {value},]", 1)
+    path = tmp_path / "flat.toml"
+    path.write_text(text)
+    mapping, _ = read_ross(path)
+    item = next(iter(mapping["supports"].values()))  # Bearing_0
+    assert "speed_rpm" not in item and item["k_vv"] == item["k_ww"] == 1e6
+    model = model_from_mapping(mapping, str(path))
+    assert not model.supports[0].tabulated
+
+
+@pytest.mark.parametrize("command", [["modal"], ["check"], ["run"], ["modal", "--speed", "9000"]])
+def test_a_ross_file_given_as_a_model_says_to_convert_it(command, capsys):
+    """It was 'a model or study file must be a mapping' (a TOML file parsed as YAML)."""
+    from rotordesign.cli import main
+
+    path = DATA / "compressor_example.toml"
+    assert main([command[0], str(path), *command[1:]]) == 2
+    err = capsys.readouterr().err
+    assert "this looks like a ROSS rotor file: convert it with `rotordesign import-ross" in err
+    assert "compressor_example.toml -o compressor_example.yaml`" in err
+
+
+def test_a_study_whose_model_is_a_ross_file_says_to_convert_it(tmp_path):
+    from rotordesign.study.schema import load_study
+
+    (tmp_path / "rotor.toml").write_text((DATA / "rotor_three_disks.toml").read_text())
+    study = tmp_path / "s.yaml"
+    study.write_text("study: s\nmodel: rotor.toml\nanalysis: {type: modal}\n")
+    with pytest.raises(InputError, match="looks like a ROSS rotor file"):
+        load_study(study)
+    with pytest.raises(InputError, match="looks like a ROSS rotor file"):
+        load_model(tmp_path / "rotor.toml")

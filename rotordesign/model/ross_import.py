@@ -15,12 +15,20 @@ ShaftElement (first at n)   a ``shaft`` section: radii = diameters/2, its materi
 ShaftElement (more at n)    a ``sleeve`` over the same span (ROSS adds the layers' matrices)
 DiskElement                 a ``masses`` entry: m, J_d = Id, J_p = Ip at the node
 BearingElement              a ``supports`` entry: x → v, y → w (k_vv = kxx, k_vw = kxy, ...),
-                            ``speed`` → ``speed_rpm`` (one entry: constant), ``interpolation``
+                            ``speed`` → ``speed_rpm`` (one entry, or every coefficient the same
+                            at every speed: numbers, no table), ``interpolation``
 SealElement                 a ``seals`` entry, the same coefficients
 PointMass                   a ``masses`` entry (mx = my required)
 parameters alpha, beta      ``damping: {rayleigh: …}`` (ROSS applies βK to the rotor without its
                             bearings, rotordesign to K with them: warned)
 ==========================  ======================================================================
+
+Names are the elements' ``tag`` s, case kept (``brgA`` stays ``brgA``); characters other than
+letters, digits and ``_`` (blanks, ``.``, ``-``, ...) become ``_`` (``"Disk 0"`` → ``Disk_0``:
+names appear in field paths such as ``supports.<name>.k_b`` and in outputs), and a tag used
+twice gets ``_2``, ``_3``, ... Speeds are converted to rpm and written as the
+shortest decimal that gives back ROSS's stored rad/s to round-off (:func:`rpm_of`):
+``1256.6370614359173`` rad/s is ``12000`` rpm, not ``12000.000000000002``.
 
 The mesh reproduces ROSS's nodes (no element longer than the longest ROSS element, merge
 tolerance 1 µm). Anything that cannot be converted — tapered elements (taken at their mean
@@ -59,6 +67,39 @@ BEARING_CLASSES = {
     "BearingFluidFlow",
 }
 MERGE_TOLERANCE = 1e-6  # [m]: ROSS elements are never this short
+
+
+ROSS_TABLE = re.compile(r'^\s*\[\s*"?[A-Za-z]*Element_', re.MULTILINE)  # ["ShaftElement_0"]
+
+
+def ross_hint(path: str | Path) -> str | None:
+    """The message for a ROSS rotor file given where a model (YAML) file belongs, or None if
+    ``path`` does not look like one (no ROSS ``[<Class>Element_<tag>]`` table at a line's
+    start, or not a readable file)."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8", errors="replace")
+    except (OSError, ValueError):
+        return None
+    if not ROSS_TABLE.search(text):
+        return None
+    return (f"this looks like a ROSS rotor file: convert it with `rotordesign import-ross "
+            f"{path.name} -o {path.stem}.yaml` and give the YAML file")  # fmt: skip
+
+
+def rpm_of(speed: float) -> float:
+    """ROSS's speed [rad/s] in rpm for the YAML file, without the conversion's round-off: the
+    shortest decimal whose rad/s value (``rpm / RPM``, as the model reader converts it) is
+    ROSS's stored one to 2 ulp. ``1256.6370614359173`` → ``12000.0`` (the product is
+    ``12000.000000000002``, its rad/s 1 ulp off), ``418.87902047863906`` → ``4000.0`` (not
+    ``3999.9999999999995``); a speed ROSS stored off a round rpm keeps its digits
+    (``418.8790204788`` → ``4000.0000000015366``: 4000 rpm is 1.6e-10 rad/s away from it)."""
+    exact = speed * RPM
+    for digits in range(1, 18):
+        rounded = float(f"{exact:.{digits}g}")
+        if abs(rounded / RPM - speed) <= 2 * math.ulp(speed):
+            return rounded
+    return exact
 
 
 def read_ross(path: str | Path) -> tuple[dict[str, Any], list[str]]:
@@ -215,7 +256,9 @@ class _Converter:
 
     # --- point elements ----------------------------------------------------------------------
     def _name(self, tag: str) -> str:
-        base = re.sub(r"[^A-Za-z0-9_]+", "_", tag.strip()).strip("_").lower() or "element"
+        # the tag as written (case kept: names are case-sensitive everywhere, e.g. field
+        # paths supports.brgA.k_b); only what a name cannot hold becomes "_"
+        base = re.sub(r"[^A-Za-z0-9_]+", "_", str(tag).strip()).strip("_") or "element"
         name, k = base, 2
         while name in self.names:
             name, k = f"{base}_{k}", k + 1
@@ -289,13 +332,13 @@ class _Converter:
                     f"{key}: bearing mass coefficients ({mass}, ...) are not modelled (left out)"
                 )
                 break
-        if n == 1:
+        if n == 1 or all(len(set(v)) == 1 for v in tables.values()):  # the same at every speed
             item |= {name: v[0] for name, v in tables.items()}
         else:
             speeds = [float(s) for s in _as_list(speeds)] if speeds is not None else []
             if len(speeds) != n:
                 raise InputError(self.file, key, f"{n} coefficient values but {len(speeds)} speeds")
-            rpm = [s * RPM for s in speeds]
+            rpm = [rpm_of(s) for s in speeds]
             if rpm[0] < 0:
                 raise InputError(self.file, key, "negative speeds in the coefficient table")
             item["speed_rpm"] = rpm

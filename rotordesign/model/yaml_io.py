@@ -48,10 +48,21 @@ __all__ = [
 
 def load_model(path: str | Path, overrides: dict[str, Any] | None = None) -> RotorModel:
     """Read a model YAML file (format: docs/yaml.md), apply dotted-path ``overrides``, validate."""
+    not_a_ross_file(path)
     data = read_yaml(path)
     if overrides:
         data = apply_overrides(data, overrides, str(path), "overrides")
     return model_from_mapping(data, str(path))
+
+
+def not_a_ross_file(path: str | Path) -> None:
+    """InputError with the way to convert it if ``path`` is a ROSS rotor file (TOML), which the
+    YAML reader would only call "not a mapping"."""
+    from rotordesign.model.ross_import import ross_hint
+
+    hint = ross_hint(path)
+    if hint:
+        raise InputError(str(path), "", hint)
 
 
 # --- overrides ---------------------------------------------------------------------------------
@@ -125,6 +136,7 @@ def model_from_mapping(data: Any, source: str) -> RotorModel:
     """Validate a model mapping (as read from YAML) and build the :class:`RotorModel`."""
     f = source
     if not isinstance(data, dict):
+        not_a_ross_file(f)  # (a study's model: naming a ROSS file)
         raise InputError(f, "", "a model file must be a mapping (name:, shaft:, supports:, ...)")
     for key in data:
         if key not in _TOP:
