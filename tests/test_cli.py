@@ -381,3 +381,24 @@ def test_modal_table_prints_no_negative_zero():
 
     assert _f4(-1e-17) == "  0.0000" and _f4(-0.0) == "  0.0000"
     assert _f4(-0.01234) == " -0.0123" and _f4(0.5) == "  0.5000"
+
+
+@pytest.mark.parametrize(("shaft", "mass"), [
+    # trial D e03: the first section written in mm (length 100, radius 35)
+    ([{"length": 100, "outer_radius": 35}, {"length": 0.4, "outer_radius": 0.02}], "3.02e+09"),
+    # a radius alone in mm on a short section: 6.17e+03 kg, below the 1e6 kg total-mass warning
+    ([{"length": 0.01, "outer_radius": 5}, {"length": 0.49, "outer_radius": 0.02}], "6.17e+03"),
+])  # fmt: skip
+def test_every_shaft_size_warning_names_the_rotor_mass(shaft, mass):
+    """A shaft written in mm warns (the model is valid); each warning on a shaft size says
+    what the rotor then weighs, so the slip is obvious. Reference: π r² L ρ by hand (35² π
+    100 × 7850 = 3.02e9 kg; 5² π 0.01 × 7850 = 6.17e3 kg, plus the 0.49 m of 20 mm radius)."""
+    from rotordesign.model.plausibility import plausibility_warnings
+    from rotordesign.model.yaml_io import model_from_mapping
+
+    supports = {"a": {"position": 0.0, "k_b": 1e7}, "b": {"position": 0.1, "k_b": 1e7}}
+    data = {"name": "t", "material": {"E": 2.1e11, "rho": 7850}, "shaft": shaft,
+            "mesh": {"max_element_length": 1.0}, "supports": supports}  # fmt: skip
+    found = plausibility_warnings(model_from_mapping(data, "t.yaml"))
+    sizes = [w for w in found if "shaft radius" in w or "long, above" in w or "weighs" in w]
+    assert sizes and all(f"the rotor weighs {mass} kg" in w for w in sizes), found

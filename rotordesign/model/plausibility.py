@@ -43,6 +43,8 @@ def plausibility_warnings(model: RotorModel, data: dict | None = None) -> list[s
     at the key the file wrote: ``data`` (the model mapping as read) tells a section's own
     material from the top-level one, which is then reported once at ``material.*``."""
     found: list[tuple[str, str]] = []
+    total, shaft = total_mass(model)
+    weighs = f"the rotor weighs {total:.3g} kg"  # named beside every shaft size: the slip shows
     for i, s in enumerate(model.sections):
         p = join("shaft", i)
         m = join(p, "material") if _own_material(data, i) else "material"
@@ -55,10 +57,10 @@ def plausibility_warnings(model: RotorModel, data: dict | None = None) -> list[s
             found.append((join(m, "E"), why + " (steel 2.1e11; GPa or MPa, not Pa?)"))
         if s.outer_radius > SHAFT_RADIUS:
             why = f"a shaft radius of {s.outer_radius:g} m, above {SHAFT_RADIUS:g} m"
-            found.append((join(p, "outer_radius"), why + " (mm instead of m?)"))
+            found.append((join(p, "outer_radius"), why + f" ({weighs}; mm instead of m?)"))
     if model.length > SHAFT_LENGTH:
-        why = f"the shaft is {model.length:g} m long, above {SHAFT_LENGTH:g} m (mm, not m?)"
-        found.append(("shaft", why))
+        why = f"the shaft is {model.length:g} m long, above {SHAFT_LENGTH:g} m"
+        found.append(("shaft", why + f" ({weighs}; mm, not m?)"))
     mesh = model.mesh.max_element_length
     if mesh > model.length:
         why = (f"{mesh:g} m is longer than the shaft ({model.length:g} m): elements only "
@@ -94,9 +96,8 @@ def plausibility_warnings(model: RotorModel, data: dict | None = None) -> list[s
             why = (f"J_p = {m.J_p:g} kg m² for {m.m:g} kg is a disk of radius {radius:.3g} m, "
                    f"above {SHAFT_RADIUS:g} m (kg cm² or kg mm², not kg m²?)")  # fmt: skip
             found.append((join(p, "J_p"), why))
-    total, shaft = total_mass(model)
     if total > TOTAL_MASS:
-        why = f"the rotor weighs {total:.3g} kg (shaft {shaft:.3g} kg), more than any machine's"
+        why = f"{weighs} (shaft {shaft:.3g} kg), more than any machine's"
         found.append(("shaft", why + f" ({TOTAL_MASS:g} kg): radii or lengths in mm, not m?"))
     for u in model.unbalances:
         offset = u.me / total if total > 0 else 0.0
