@@ -40,7 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from rotordesign.continuation.arclength import Branch, Scaled, Settings
-from rotordesign.continuation.branch_points import locate as locate_branch_point
+from rotordesign.continuation.branch_points import locate_point as locate_branch_point
 from rotordesign.continuation.events import locate_between
 from rotordesign.stability import PointStability, floquet_mode, multipliers_at, period
 from rotordesign.units import RPM
@@ -68,6 +68,9 @@ class Bifurcation:
     state: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))
     secondary_frequency: float = float("nan")  # ω₂ [rad/s], Neimark–Sacker only
     amplitudes: tuple[float, ...] = ()  # max orbit radius at each output location [m]
+    # why it is not located exactly (a branch point whose search failed: where and why, and
+    # what is reported instead); empty when it is
+    note: str = ""
 
     @property
     def rotation(self) -> float:
@@ -90,7 +93,7 @@ class Bifurcation:
                 f", arg μ/2π = {self.rotation:.4f}, secondary frequency "
                 f"{self.secondary_frequency / (2 * np.pi):.2f} Hz"
             )
-        return text
+        return text + (f" ({self.note})" if self.note else "")
 
     def as_dict(self, locations: Sequence[str] = ()) -> dict:
         """Plain JSON types, for case summaries."""
@@ -109,6 +112,7 @@ class Bifurcation:
             ),
             "unstable_before": self.unstable[0],
             "unstable_after": self.unstable[1],
+            **({"note": self.note} if self.note else {}),
         }
 
 
@@ -177,13 +181,13 @@ def find_bifurcations(
 
     found: list[Bifurcation] = []
 
-    def add(kind, yy, mu, index, unstable):
+    def add(kind, yy, mu, index, unstable, note=""):
         x, lam = S.split(yy)
         omega2 = float("nan")
         if kind == NEIMARK_SACKER:
             omega2 = secondary_frequency(model, x, lam, mu, steps_near(index - 1, index))
         amps = amplitudes(x, lam) if amplitudes is not None else ()
-        found.append(Bifurcation(kind, lam, mu, index, unstable, x, omega2, tuple(amps)))
+        found.append(Bifurcation(kind, lam, mu, index, unstable, x, omega2, tuple(amps), note))
 
     for f in branch.folds:
         n = steps_near(f.index - 1, f.index + 1)
@@ -191,9 +195,9 @@ def find_bifurcations(
         add(FOLD, S.join(f.x, f.lam), mu, f.index, sides(f.index - 1, f.index + 1))
     bps = list(branch.branch_points)
     for j in bps:  # located on det [J; tᵀ]
-        yb = locate_branch_point(S, y(j - 1), y(j), settings)
+        yb, note = _branch_point(S, y(j - 1), y(j), settings)
         mu = critical(*S.split(yb), steps_near(j - 1, j), 1.0)
-        add(BRANCH_POINT, yb, mu, j, sides(j - 1, j))
+        add(BRANCH_POINT, yb, mu, j, sides(j - 1, j), note)
     folds = [f.index for f in branch.folds]
     for a, b in zip(idx[:-1], idx[1:], strict=True):
         turns = sum(a < i < b for i in folds) + sum(a < j <= b for j in bps)
@@ -216,6 +220,35 @@ def find_bifurcations(
                 kind = BRANCH_POINT  # a real multiplier through +1 with no turn: a crossing
             add(kind, yy, mu, hi, (count[a], count[b]))
     return tuple(sorted(found, key=lambda f: (f.index, f.kind != FOLD)))
+
+
+def _branch_point(S: Scaled, ya, yb, settings: Settings) -> tuple[np.ndarray, str]:
+    """(the branch point between the branch's points ya, yb (scaled), a note if it could not be
+    located exactly). A search that fails is not the branch's failure: the point is then the
+    search's best one (:func:`~rotordesign.continuation.branch_points.locate_point`), or, if
+    the search itself raised, the one of ya, yb where J is nearest to losing rank; the note
+    says where and why it failed and the speeds the branch point lies between."""
+    bracket = f"{S.split(ya)[1] * RPM:.1f}–{S.split(yb)[1] * RPM:.1f} rpm"
+    try:
+        found = locate_branch_point(S, ya, yb, settings)
+    except (RuntimeError, np.linalg.LinAlgError) as err:
+        p = min((ya, yb), key=lambda e: _sigma_min(S, e))
+        return p, (f"not located: {err}; it lies between {bracket}, reported at the traced "
+                   f"point at {S.split(p)[1] * RPM:.1f} rpm")  # fmt: skip
+    if found.exact:
+        return found.y, ""
+    lo, hi = (lam * RPM for lam in found.lam_range)
+    return found.y, (f"located approximately: the {found.reason} at {found.failed_at * RPM:.3f} "
+                     f"rpm; it lies between {lo:.3f} and {hi:.3f} rpm (traced bracket "
+                     f"{bracket}), reported at the search's best point")  # fmt: skip
+
+
+def _sigma_min(S: Scaled, y: np.ndarray) -> float:
+    """σ_min of the scaled J at y (inf where it cannot be evaluated)."""
+    try:
+        return float(np.linalg.svd(S.eval(y)[1], compute_uv=False)[-1])
+    except (RuntimeError, ValueError, np.linalg.LinAlgError):
+        return float("inf")
 
 
 def _bracket(branch: Branch, model, a: int, b: int, m: int, n_steps: int, tol: float):

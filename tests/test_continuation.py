@@ -1,6 +1,7 @@
 """Pseudo-arclength continuation on algebraic problems with known folds (no HB involved)."""
 
 import numpy as np
+import pytest
 
 from rotordesign.continuation import Settings, Status, trace
 
@@ -243,6 +244,71 @@ def test_branch_point_next_to_a_fold_of_the_crossing_branch_is_located():
             x, lam = S.split(locate(S, ya, yb, Settings()))
             assert np.hypot(x[0], lam) < 0.1 * np.linalg.norm(yb - ya), step
             assert abs(p.residual(x, lam)[0][0]) < Settings().tol  # the corrector's tolerance
+
+
+class CurvedCrossing:
+    """R = (x − λ²)(λ − x/10) (analytic): the parabola x = λ² is crossed at (0, 0) by the line
+    λ = x/10, nearly at right angles."""
+
+    def residual(self, x, lam):
+        z = x[0]
+        a, b = z - lam * lam, lam - 0.1 * z
+        return np.array([a * b]), np.array([[b - 0.1 * a]]), np.array([-2 * lam * b + a])
+
+
+def test_branch_point_on_a_curved_branch_is_located_without_jumping_to_the_crossing_one():
+    """Regression (a trial rotor's period-2 branch: "corrector failed while locating a branch
+    point"): along the parabola the chord between the two points either side of the branch
+    point lies the parabola's sagitta off it; as regula falsi closes in, the crossing line
+    comes nearer the chord's point than the parabola, Newton from there lands on the line
+    (whose det [J; t₀ᵀ] has the other sign) and the search closed on the edge of the two basins,
+    where Newton fails: all four step sizes raised before. Now located at the branch point
+    (0, 0) to 1e-4 (near it R is quadratic: the corrector's tolerance 1e-10 fixes the point to
+    only √1e-10 = 1e-5; measured ≤ 1.2e-5), on the branch to that tolerance."""
+    from rotordesign.continuation.arclength import Scaled
+    from rotordesign.continuation.branch_points import locate_point
+
+    p = CurvedCrossing()
+    for step in (0.05, 0.1, 0.2, 0.3):
+        st = Settings(step=step, step_max=step)
+        br = trace(p, np.array([1.0]), (-1.0, 1.0), 1.0, settings=st)
+        assert len(br.branch_points) == 1 and br.lam[-1] == 1.0
+        j = br.branch_points[0]
+        S = Scaled(p, 1.0, 2.0, 1.0)
+        ya, yb = S.join(br.x[j - 1], br.lam[j - 1]), S.join(br.x[j], br.lam[j])
+        found = locate_point(S, ya, yb, Settings())
+        x, lam = S.split(found.y)
+        assert found.exact and np.hypot(x[0], lam) < 1e-4, step
+        assert abs(p.residual(x, lam)[0][0]) < Settings().tol
+
+
+def test_a_branch_point_search_that_fails_says_so_and_keeps_its_best_point():
+    """A residual that cannot be evaluated strictly inside the bracket (a ValueError, as a
+    failed HB evaluation): ``locate_point`` stops, not exact, with the reason, the speed where it
+    failed and the bracket left, and returns a point of the branch it had (here an end);
+    ``locate`` (what switching needs) raises."""
+    from rotordesign.continuation.arclength import Scaled
+    from rotordesign.continuation.branch_points import locate, locate_point
+
+    br = trace(CurvedCrossing(), np.array([1.0]), (-1.0, 1.0), 1.0,
+               settings=Settings(step=0.1, step_max=0.1))  # fmt: skip
+    j = br.branch_points[0]
+    lo, hi = br.lam[j - 1], br.lam[j]
+
+    class Broken(CurvedCrossing):
+        def residual(self, x, lam):
+            if lo < lam < hi:
+                raise ValueError("cannot evaluate")
+            return super().residual(x, lam)
+
+    S = Scaled(Broken(), 1.0, 2.0, 1.0)
+    ya, yb = S.join(br.x[j - 1], lo), S.join(br.x[j], hi)
+    found = locate_point(S, ya, yb, Settings())
+    assert not found.exact and found.reason == "corrector failed"
+    assert lo < found.failed_at < hi and found.lam_range == (lo, hi)
+    assert any(np.array_equal(found.y, e) for e in (ya, yb))
+    with pytest.raises(RuntimeError, match="corrector failed while locating a branch point"):
+        locate(S, ya, yb, Settings())
 
 
 class Circle:

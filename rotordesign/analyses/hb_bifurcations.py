@@ -61,7 +61,7 @@ def extend(hb, result: FRC, speed_range, locations, settings, stability, eps_lim
         )  # fmt: skip
         result, report = (with_isolas(result, isolas) if isolas else result), rep.as_dict()
     if not result.stability_evaluated:
-        return result, report
+        return replace(result, warnings=result.warnings + tuple(not_located(result))), report
     if search.subharmonic:
         subs, failed = trace_subharmonics(
             hb, result, speed_range, locations, settings, stability, eps_limit
@@ -90,8 +90,17 @@ def extend(hb, result: FRC, speed_range, locations, settings, stability, eps_lim
                 mine.append(t)
                 if t.status not in ("COMPLETED", "STOPPED"):
                     failed.append(f"torus from {b.speed * RPM:.1f} rpm: {t.message}")
+    failed += not_located(result)
     result = replace(result, quasiperiodic=tuple(tori), warnings=result.warnings + tuple(failed))
     return result, report
+
+
+def not_located(result: FRC) -> list[str]:
+    """A warning per bifurcation of any branch that could not be located exactly (its note:
+    where the search failed, why, and what is reported instead)."""
+    return [f"{label}: {b.kind} at {b.speed * RPM:.1f} rpm: {b.note}"
+            for label, c in branches(result) for b in c.bifurcations
+            if getattr(b, "note", "")]  # fmt: skip
 
 
 def write(result: FRC, out_dir: Path) -> None:

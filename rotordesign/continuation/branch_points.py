@@ -19,6 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import lapack
 
 from rotordesign.continuation.arclength import Branch, Problem, Scaled, Settings
 
@@ -76,33 +77,81 @@ def crossing_starts(
     return starts
 
 
+@dataclass(frozen=True)
+class Located:
+    """A branch point located between two branch points (scaled coordinates)."""
+
+    y: np.ndarray  # on the branch, on the corrector's tolerance
+    exact: bool  # False: the search stopped early (``reason``); y is its best point so far
+    lam_range: tuple[float, float] = (np.nan, np.nan)  # λ of the bracket's ends left round y
+    reason: str = ""  # why it stopped early
+    failed_at: float = np.nan  # λ of the point that could not be corrected
+
+
 def locate(S: Scaled, ya: np.ndarray, yb: np.ndarray, settings: Settings) -> np.ndarray:
+    """The branch point between two branch points ya, yb (scaled): :func:`locate_point`'s y
+    (a RuntimeError if it could not be located to the end)."""
+    found = locate_point(S, ya, yb, settings)
+    if not found.exact:
+        raise RuntimeError(f"{found.reason} while locating a branch point")
+    return found.y
+
+
+def locate_point(S: Scaled, ya: np.ndarray, yb: np.ndarray, settings: Settings) -> Located:
     """The branch point between two branch points ya, yb (scaled) whose det [J; tᵀ] differ in
     sign: the zero of g(s) = det [J(y(s)); t₀ᵀ], t₀ the unit chord, y(s) on the branch and on the
     hyperplane through ya + s t₀ normal to t₀, by Illinois regula falsi on s ∈ (0, |yb − ya|).
+
+    Each y(s) is corrected from the cubic Hermite curve through the two points of the branch
+    either side of s found so far, with their tangents (first ya and yb), not from the chord:
+    next to the branch point the hyperplane meets the crossing branch too, and [J; t₀ᵀ] is
+    singular at the point itself, so Newton from a predictor the chord's sagitta off the branch
+    can converge onto the crossing branch, whose g has the other sign; regula falsi then closes
+    on the edge between the two basins, where Newton fails (a trial rotor's period-2 branch:
+    "corrector failed while locating a branch point"). A point farther than ``settings.reach``
+    × the step between ya and yb from its predictor is refused as off the branch (as a step of
+    the continuation would be; nearer than that, next to the branch point, the corrector's
+    tolerance fixes a point only to its square root there, R being quadratic in the distance).
 
     The continuation saw det [J; tᵀ] flip with each point's own tangent. With t₀ in its place
     the flip can be missing where the branch turns sharply between the two points (a fold next
     to the branch point: then g has the same sign at both ends and regula falsi would
     extrapolate off the bracket). There the branch point is taken where J comes nearest to
     losing rank: the least smallest singular value of J(y(s)), by golden section on s.
+
+    If a point cannot be corrected before the bracket closes, the search stops there: ``exact``
+    False, y its point where |g| (or σ_min) was least, ``lam_range`` the bracket left.
     """
     t0 = (yb - ya) / np.linalg.norm(yb - ya)
     s1 = float(t0 @ (yb - ya))
+    known: list[tuple[float, np.ndarray, np.ndarray]] = []  # (s, y, unit tangent) by s
 
-    def at(s):
-        out = S.correct(ya + s * t0, t0, settings)
+    def at(s, end=None):
+        pred, direction = (end, t0) if end is not None else _predict(known, s, ya, t0)
+        out = S.correct(pred, t0, settings)
         if out is None:
-            raise RuntimeError("corrector failed while locating a branch point")
-        return out[0], float(np.linalg.det(np.vstack([out[1], t0])))
+            raise _Stop("corrector failed", S.split(pred)[1])
+        y = out[0]
+        if end is None and np.linalg.norm(y - pred) > settings.reach * s1:
+            raise _Stop("corrector left the branch", S.split(pred)[1])
+        g, t = _det_and_tangent(out[1], t0, direction)
+        if all(sk != s for sk, _, _ in known):
+            known.append((s, y, t))
+            known.sort(key=lambda e: e[0])
+        return y, g
 
-    (y, ga), (_, gb) = at(0.0), at(s1)
+    (ya_c, ga), (yb_c, gb) = at(0.0, ya), at(s1, yb)
     if ga * gb > 0:
-        return _least_singular(S, ya, t0, s1, settings, at)
+        return _least_singular(S, s1, at, known)
     a, b, side = 0.0, s1, 0
+    best = (ya_c, ga) if abs(ga) <= abs(gb) else (yb_c, gb)
     for _ in range(60):
         s = b - gb * (b - a) / (gb - ga) if gb != ga else 0.5 * (a + b)
-        y, g = at(s)
+        try:
+            y, g = at(s)
+        except _Stop as stop:
+            return _stopped(S, best[0], known, a, b, stop)
+        best = min(best, (y, g), key=lambda e: abs(e[1]))
         if g == 0.0 or abs(b - a) < 1e-12 * abs(s1):
             break
         if np.sign(g) == np.sign(gb):
@@ -111,30 +160,79 @@ def locate(S: Scaled, ya: np.ndarray, yb: np.ndarray, settings: Settings) -> np.
         else:
             a, ga = s, g
             gb, side = (0.5 * gb if side == 1 else gb), 1
-    return y
+    return Located(y, True)
 
 
-def _least_singular(S: Scaled, ya, t0, s1: float, settings: Settings, at) -> np.ndarray:
+def _stopped(S: Scaled, y: np.ndarray, known, a: float, b: float, stop: _Stop) -> Located:
+    """The search's result where it stopped at ``stop``: its best point y, in the bracket
+    (a, b) of s."""
+    lam = tuple(S.split(e[1])[1] for e in known if e[0] in (a, b))
+    return Located(y, False, (min(lam), max(lam)), stop.args[0], stop.args[1])
+
+
+def _predict(known, s: float, ya: np.ndarray, t0: np.ndarray):
+    """(predictor on the hyperplane t₀ · (y − ya) = s, the branch's direction there): the cubic
+    Hermite curve through the known points of the branch either side of s with their tangents
+    (the chord's point plus the curve's offset normal to t₀; on a straight branch exactly the
+    chord's point)."""
+    k = next((i for i, e in enumerate(known) if e[0] > s), len(known) - 1)
+    (sa, y_a, t_a), (sb, y_b, t_b) = known[max(k, 1) - 1], known[max(k, 1)]
+    gap = float(np.linalg.norm(y_b - y_a))
+    u = (s - sa) / (sb - sa)
+    h10, h01, h11 = u**3 - 2 * u**2 + u, 3 * u**2 - 2 * u**3, u**3 - u**2
+    off = h01 * (y_b - y_a) + gap * (h10 * t_a + h11 * t_b) + (y_a - ya)  # the curve − ya
+    pred = ya + s * t0 + (off - (t0 @ off) * t0)  # on the hyperplane of s (a line: its chord)
+    d00, d10, d01, d11 = 6 * u**2 - 6 * u, 3 * u**2 - 4 * u + 1, 6 * u - 6 * u**2, 3 * u**2 - 2 * u
+    direction = d00 * y_a + d10 * gap * t_a + d01 * y_b + d11 * gap * t_b
+    return pred, direction / np.linalg.norm(direction)
+
+
+def _det_and_tangent(J: np.ndarray, t0: np.ndarray, direction: np.ndarray):
+    """(det [J; t₀ᵀ], the unit null vector of J oriented along ``direction``), from one LU:
+    [J; t₀ᵀ] v = e solves J v = 0 (t₀ · v = 1)."""
+    A, e = np.vstack([J, t0]), np.zeros(J.shape[0] + 1)
+    e[-1] = 1.0
+    lu, piv, v, info = lapack.dgesv(A, e)
+    if info > 0:  # an exactly zero pivot: det = 0, the null space (2-D) from the SVD
+        v = np.linalg.svd(J)[2][-1]
+        return 0.0, v if v @ direction > 0 else -v
+    swaps = int(np.count_nonzero(piv != np.arange(piv.size)))
+    det = float(np.prod(lu.diagonal())) * (-1.0 if swaps % 2 else 1.0)
+    v = v / np.linalg.norm(v)
+    return det, v if v @ direction > 0 else -v
+
+
+class _Stop(RuntimeError):
+    """A point of the search could not be corrected onto the branch: (what, its λ)."""
+
+
+def _least_singular(S: Scaled, s1: float, at, known) -> Located:
     """The point y(s), s ∈ [0, s1], where σ_min(J(y(s))) is least (golden section, 60 steps)."""
 
-    def sigma(s: float) -> tuple[float, np.ndarray]:
-        y = at(s)[0]
+    def sigma(s: float, y=None) -> tuple[float, np.ndarray]:
+        y = at(s)[0] if y is None else y
         return float(np.linalg.svd(S.eval(y)[1], compute_uv=False)[-1]), y
 
     r = 0.5 * (np.sqrt(5.0) - 1.0)
     a, b = 0.0, s1
-    c, d = b - r * (b - a), a + r * (b - a)
-    (fc, yc), (fd, yd) = sigma(c), sigma(d)
-    for _ in range(60):
-        if abs(b - a) < 1e-12 * abs(s1):
-            break
-        if fc < fd:
-            b, d, fd, yd = d, c, fc, yc
-            c = b - r * (b - a)
-            fc, yc = sigma(c)
-        else:
-            a, c, fc, yc = c, d, fd, yd
-            d = a + r * (b - a)
-            fd, yd = sigma(d)
-    ends = [(fc, yc), (fd, yd), sigma(0.0), sigma(s1)]
-    return min(ends, key=lambda e: e[0])[1]
+    seen = [sigma(0.0, known[0][1]), sigma(s1, known[-1][1])]  # the two ends: known already
+    try:
+        c, d = b - r * (b - a), a + r * (b - a)
+        (fc, yc), (fd, yd) = sigma(c), sigma(d)
+        seen += [(fc, yc), (fd, yd)]
+        for _ in range(60):
+            if abs(b - a) < 1e-12 * abs(s1):
+                break
+            if fc < fd:
+                b, d, fd, yd = d, c, fc, yc
+                c = b - r * (b - a)
+                fc, yc = sigma(c)
+                seen.append((fc, yc))
+            else:
+                a, c, fc, yc = c, d, fd, yd
+                d = a + r * (b - a)
+                fd, yd = sigma(d)
+                seen.append((fd, yd))
+    except _Stop as stop:
+        return _stopped(S, min(seen, key=lambda e: e[0])[1], known, a, b, stop)
+    return Located(min([(fc, yc), (fd, yd), *seen[:2]], key=lambda e: e[0])[1], True)
