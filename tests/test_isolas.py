@@ -146,3 +146,45 @@ def test_peak_over_all_branches_is_the_refined_peak_of_the_summary(tmp_path):
         assert every["branch"] == "main"
         assert every["rpm"] == pytest.approx(refined["rpm"], rel=1e-12)
         assert every["amplitude_m"] == pytest.approx(refined["amplitude_m"], rel=1e-12)
+
+
+def test_the_rest_of_a_branch_stopped_at_the_eps_limit_is_not_called_an_isola(searched):
+    """Regression (a trial rotor: the main branch stopped at ε = 0.97, and the search reported
+    "isola1: isolated branch 3432–6000 rpm … 1 not connected to the traced one"; with
+    eps_limit 0.999 the main branch turns at a fold and comes back to that branch's fold at
+    exactly 3432.2 rpm). Here the Jeffcott SFD at C = 1e-4 m, traced whole (eps_limit 0.999),
+    has two folds; with eps_limit at 0.9 × the ε of its upper fold the traced branch stops before
+    it, and the search finds the rest: its one fold is the whole branch's lower fold (to 1e-6),
+    so it is the traced branch's own continuation. It is reported as another branch that may
+    join the traced one beyond the ε limit, not as an isola; the branch found below the isola
+    turn (main branch complete) stays isolated."""
+    from rotordesign.analyses.hb_bifurcations import isola_line, progress_lines
+    from rotordesign.hb.frc import with_isolas
+    from rotordesign.hb.isolas import ISOLATED, MAY_JOIN
+
+    system = jeffcott()
+    hb = HarmonicBalance(system, 1, 16)
+    whole = frc(system, RANGE, LOC, hb=hb, stability="segments", eps_limit=0.999)
+    assert whole.status == "COMPLETED" and len(whole.folds) == 2
+    upper, lower = sorted(whole.folds, key=lambda f: -f.speed)
+    limit = 0.9 * float(whole.eps[upper.index].max())
+    main = frc(system, RANGE, LOC, hb=hb, stability="segments", eps_limit=limit)
+    assert main.status == "STOPPED" and not main.folds
+    found, report = find_isolated_branches(hb, main, RANGE, LOC, Settings(), "segments", limit)
+    assert len(found) == 1 and [f.kind for f in found[0].bifurcations] == ["fold"]
+    assert found[0].bifurcations[0].speed == pytest.approx(lower.speed, rel=1e-6)
+    assert report.relations == (MAY_JOIN,) and report.stopped == "the ε limit"
+    rep = report.as_dict()
+    assert rep["relations"] == [MAY_JOIN] and rep["traced_stopped"] == "the ε limit"
+    assert "its other end (its first point): sfd: ε = " in found[0].message
+    line = isola_line(rep)
+    assert line.endswith("1 other branch that may join the traced one beyond the ε limit "
+                         "(not an isola)")  # fmt: skip
+    lines = progress_lines(with_isolas(main, found), rep)
+    assert any(x.startswith("isola1: another branch (may join the traced one beyond the ε "
+                            "limit) ") for x in lines)  # fmt: skip
+    assert not any("isolated branch" in x for x in lines)
+    # below the isola turn the main branch is complete: the found branch is isolated
+    _, _, _, below = searched
+    assert below.relations == (ISOLATED,)
+    assert isola_line(below.as_dict()).endswith("1 not connected to the traced one")

@@ -113,15 +113,24 @@ def write(result: FRC, out_dir: Path) -> None:
         write_torus(t, Path(out_dir) / f"hb_torus{k}.csv")
 
 
-def progress_lines(result: FRC) -> list[str]:
-    """One line per bifurcation and per sub-harmonic branch."""
+def progress_lines(result: FRC, isola_search: dict | None = None) -> list[str]:
+    """One line per bifurcation and per sub-harmonic or found branch (``isola_search``: the
+    search's report, :func:`extend`'s, which says how each found branch relates to the traced
+    one: an isola, an isolated branch, or another branch that may join it beyond its stop)."""
+    from rotordesign.hb.isolas import ISOLATED, relation_text
+
+    relations = list((isola_search or {}).get("relations", ()))
+    stopped = (isola_search or {}).get("traced_stopped", "")
     lines = []
     for label, c in branches(result):
         for b in c.bifurcations:
             lines.append(f"{label}: {b.describe(c.locations)}")
         if label.startswith(("period", "isola")) and len(c.speeds):
             lo, hi = min(c.speeds) * RPM, max(c.speeds) * RPM
-            what = "isolated branch" if label.startswith("isola") else f"period-{c.period} branch"
+            what = f"period-{c.period} branch"
+            if label.startswith("isola"):
+                k = int(label[len("isola") :]) - 1
+                what = relation_text(relations[k] if k < len(relations) else ISOLATED, stopped)
             lines.append(
                 f"{label}: {what} {lo:.0f}–{hi:.0f} rpm, {len(c.speeds)} points, "
                 f"{int(c.stable.sum())} stable, {c.message}"
@@ -144,10 +153,21 @@ def progress_lines(result: FRC) -> list[str]:
 def isola_line(report: dict) -> str:
     """One progress line for the isola search's report (:class:`~rotordesign.hb.isolas.
     SearchReport`): what was tried and what was found."""
+    from rotordesign.hb.isolas import ISOLA, ISOLATED, MAY_JOIN
+
     speeds = ", ".join(f"{s:.0f}" for s in report["speeds_rpm"])
     scales = ", ".join(f"{s:g}" for s in report["scales"])
     n = report["new_branches"]
-    found = f"{n} not connected to the traced one" if n else "none found"
+    relations = report.get("relations", [ISOLATED] * n)
+    words = {
+        ISOLA: "isola (closed, apart from the traced branch)",
+        ISOLATED: "not connected to the traced one",
+        MAY_JOIN: "other branch that may join the traced one beyond "
+                  f"{report.get('traced_stopped') or 'its stop'} (not an isola)",
+    }  # fmt: skip
+    parts = [f"{relations.count(r)} {words[r]}" for r in (ISOLA, ISOLATED, MAY_JOIN)
+             if r in relations]  # fmt: skip
+    found = "; ".join(parts) if n else "none found"
     return (f"isola search: {report['starts']} starts at {speeds} rpm (the linear response, "
             f"the known states scaled ×{scales} and to ε = 0.9 where ε < 1): {found}")  # fmt: skip
 

@@ -155,6 +155,8 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
     summary = summarise(result)
     summary.update(bifurcation_outputs.summary(result))  # every branch's, labelled
     summary["isola_search"] = isola_search
+    for found, kind in zip(summary["isolas"], isola_search.get("relations", ()), strict=False):
+        found["relation"] = kind  # an isola, isolated, or may join the traced branch
     if result.status == Status.STOPPED.name:
         summary[VALIDITY_LIMIT] = result.message
     if result.means.size:
@@ -165,7 +167,7 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
     summary["receptance_path"] = hb.receptance_path  # plane split or not, speed tables
     summary["time_s"] = time.perf_counter() - start
     ctx.progress(f"hb: {len(result.speeds)} points, {len(result.folds)} folds, {result.message}")
-    for line in bifurcation_outputs.progress_lines(result):
+    for line in bifurcation_outputs.progress_lines(result, isola_search):
         ctx.progress(f"hb: {line}")
     if isola_search:
         ctx.progress(f"hb: {bifurcation_outputs.isola_line(isola_search)}")

@@ -93,13 +93,13 @@ def hb_sections(system, hb_options, speed_range, placements: dict, progress, kin
                  o.stability, o.eps_limit, crossing=o.crossing, hb=hb)  # fmt: skip
     search = hb_bifurcations.BranchSearch(o.subharmonic, o.quasiperiodic, o.torus_harmonics,
                                           o.isolas, o.isola_time_runs)  # fmt: skip
-    result, _ = hb_bifurcations.extend(hb, result, speed_range, placements, settings,
+    result, report = hb_bifurcations.extend(hb, result, speed_range, placements, settings,
                                        o.stability, o.eps_limit, search)  # fmt: skip
     all_branches = hb_bifurcations.branches(result)
     progress(f"sweep (HB): H = {o.n_harmonics}, {len(all_branches)} periodic branches "
              f"({sum(len(c.speeds) for _, c in all_branches)} points), "
              f"{len(result.quasiperiodic)} quasi-periodic")  # fmt: skip
-    for line in hb_bifurcations.progress_lines(result):
+    for line in hb_bifurcations.progress_lines(result, report):
         progress(f"sweep (HB): {line}")
     hbs = {1: hb, **{c.period: _hb_of(system, c, hb) for c in result.subharmonic}}
     tb = TorusBalance(system, o.torus_harmonics) if result.quasiperiodic else None

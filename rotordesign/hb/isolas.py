@@ -19,20 +19,31 @@ resonance) or an open branch crossing the range elsewhere — is found only from
 
 A converged solution that is on no known branch at that speed (each known one corrected by
 Newton at that speed and compared, relative 1e-5) is traced over the whole range, both ways (a
-closed curve ends where it started). What it cannot guarantee: a branch none of the starts is
-attracted to (a Newton basin or a time run's basin of attraction that misses every start) stays
-unseen; more speeds and scales make that less likely, never impossible. Only HB solutions are
-found: a quasi-periodic or chaotic attractor has no branch here (the time runs report where
-they met one).
+closed curve ends where it started). Not being on a known branch at that speed does not make it
+isolated: if the traced branch stopped short of the range (at the ε limit, say) and the found
+one has an end inside the range too, the two may be one branch joined beyond where they stopped
+(a trial rotor: the main branch stopped at ε = 0.97; the "isola" found had the fold at
+3432.2 rpm the main branch turns at with ε < 0.999). :func:`relation` says which
+(:data:`ISOLA`, :data:`ISOLATED` or :data:`MAY_JOIN`).
+
+What it cannot guarantee: a branch none of the starts is attracted to (a Newton basin or a time
+run's basin of attraction that misses every start) stays unseen; more speeds and scales make
+that less likely, never impossible. Only HB solutions are found: a quasi-periodic or chaotic
+attractor has no branch here (the time runs report where they met one).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from rotordesign.units import RPM
+
+# how a found branch relates to the traced ones (:func:`relation`)
+ISOLA = "isola"  # a closed curve apart from the traced branches
+ISOLATED = "isolated"  # open, not connected to the traced branches inside the range
+MAY_JOIN = "may join"  # it and a traced branch both stop inside the range: maybe one branch
 
 
 @dataclass(frozen=True)
@@ -44,9 +55,11 @@ class SearchReport:
     starts: int  # HB solves and time runs started
     new_branches: int
     time_runs: tuple[dict, ...] = ()  # per time run: rpm, scale, period (0: not periodic)
+    relations: tuple[str, ...] = ()  # per new branch: ISOLA, ISOLATED or MAY_JOIN
+    stopped: str = ""  # how the traced branch stopped short of the range ("" if it did not)
 
     def as_dict(self) -> dict:
-        return {
+        out = {
             "speeds_rpm": list(self.speeds_rpm),
             "scales": list(self.scales),
             "starts": self.starts,
@@ -54,6 +67,44 @@ class SearchReport:
             "time_runs": list(self.time_runs),
             "guarantee": "none: a branch no start is attracted to stays unseen",
         }
+        if self.new_branches:  # (a search that found nothing has nothing to relate)
+            out["relations"] = list(self.relations)
+            out["traced_stopped"] = self.stopped
+        return out
+
+
+def traced_stop(result) -> str:
+    """How the traced branch (or a branch crossing it) stopped short of the range: "the ε
+    limit" (the validity check), another reason, or "" if every one is complete (reached the
+    range's end or closed on itself)."""
+    for c in (result, *result.crossing):
+        if c.status == "STOPPED":
+            return "the ε limit"
+        if c.status not in ("COMPLETED", "CLOSED"):
+            return f"where it stopped ({c.status})"
+    return ""
+
+
+def relation(result, found, speed_range) -> str:
+    """How a found branch relates to the traced ``result``: :data:`ISOLA` if it is a closed
+    curve; :data:`MAY_JOIN` if the traced branch (or one crossing it) stopped short of the range
+    and the found one has an end inside the range too (each may go on beyond its stop into the
+    other: one branch); else :data:`ISOLATED` (not connected to the traced one in the range)."""
+    if found.status == "CLOSED":
+        return ISOLA
+    lo, hi = min(speed_range), max(speed_range)
+    at_end = lambda w: min(abs(w - lo), abs(w - hi)) <= 1e-9 * (hi - lo)  # noqa: E731
+    inner = len(found.speeds) == 0 or not (at_end(found.speeds[0]) and at_end(found.speeds[-1]))
+    return MAY_JOIN if traced_stop(result) and inner else ISOLATED
+
+
+def relation_text(kind: str, stopped: str) -> str:
+    """The words for a :func:`relation` (``stopped``: :func:`traced_stop`)."""
+    if kind == ISOLA:
+        return "isola (a closed branch apart from the traced one)"
+    if kind == MAY_JOIN:
+        return f"another branch (may join the traced one beyond {stopped})"
+    return "isolated branch (not connected to the traced one in the range)"
 
 
 def solutions_at(hb, curve, speed: float, tol: float = 1e-10) -> list[np.ndarray]:
@@ -151,13 +202,15 @@ def find_isolated_branches(
             if period == 1:
                 consider(xt, w)
     report = SearchReport(tuple(float(w * RPM) for w in speeds), tuple(scales), tried, len(new),
-                          tuple(runs))  # fmt: skip
+                          tuple(runs), tuple(relation(result, c, speed_range) for c in new),
+                          traced_stop(result))  # fmt: skip
     return tuple(new), report
 
 
 def _trace_both_ways(hb, x, w, speed_range, locations, settings, stability, eps_limit, xs, frc):
     """The whole branch through (x, w): traced towards lower speed first; unless it closed on
-    itself, traced again from where it ended, across the range."""
+    itself, traced again from where it ended, across the range (its message then says how
+    both ends ended, if the first one did not at the range's end)."""
     n = x.size
     down = np.append(np.zeros(n), -1.0)
     first = frc(hb.system, speed_range, locations, None, None, settings, stability, eps_limit,
@@ -166,8 +219,12 @@ def _trace_both_ways(hb, x, w, speed_range, locations, settings, stability, eps_
         return first
     end_x, end_w = first.states[-1], first.speeds[-1]
     back = np.append(first.states[-2] - end_x, first.speeds[-2] - end_w)  # back along it
-    return frc(hb.system, speed_range, locations, None, None, settings, stability, eps_limit,
-               x_scale=xs, hb=hb, start=(end_x, end_w, back))  # fmt: skip
+    whole = frc(hb.system, speed_range, locations, None, None, settings, stability, eps_limit,
+                x_scale=xs, hb=hb, start=(end_x, end_w, back))  # fmt: skip
+    if first.status == "COMPLETED":
+        return whole
+    return replace(whole, message=f"{whole.message}; its other end (its first point): "
+                                  f"{first.message}")  # fmt: skip
 
 
 def _time_run(hb, x0, speed, integrator=None):
