@@ -46,3 +46,55 @@ def test_mode_shapes_name_every_mass():
     secondary = [a for a in fig.axes[0].child_axes]
     texts += [t.get_text() for a in secondary for t in a.get_xticklabels()]
     assert {"c1", "c2", "t1", "t2", "support1"} <= set(texts)
+
+
+def test_bifurcation_diagram_names_the_coordinate_it_plots():
+    """The y label said "orbit radius at phase 0 …" whatever was plotted, while the default
+    ``poincare_coordinate: v`` plots the signed displacement v (a new user's remark)."""
+    from rotordesign.plots.bifurcation_plots import plot_bifurcation_diagram
+
+    samples = {"up": (np.array([1000.0, 1100.0]), [np.array([-2e-5, 2e-5]), np.array([3e-5])])}
+    for coordinate, words in (("v", "displacement v"), ("radius", "orbit radius")):
+        fig = plot_bifurcation_diagram(samples, (), "brgA", coordinate=coordinate)
+        label = fig.axes[0].get_ylabel()
+        assert label == f"{words} at phase 0 of each revolution at brgA [µm]", label
+
+
+def _fold_curve():
+    from rotordesign.units import RPM
+
+    turns = [(1.1038495074510828e-4, 3834.2205486561184 / RPM, "isola"),
+             (1.272991857328157e-4, 4005.1757021064027 / RPM, "isola")]  # fmt: skip
+    params = np.linspace(2e-4, 1e-4, 11)
+    return SimpleNamespace(params=params, speeds=np.linspace(400.0, 420.0, 11), turns=turns)
+
+
+def test_fold_map_shows_a_clearance_in_micrometres():
+    """The fold map's C axis was in m (0.00010 …) and its turn labels too; the grid's combined
+    map had µm already. Now both: the axis, the line's data, the check points and the turns."""
+    from rotordesign.analyses.fold_map import _figure
+
+    curve = _fold_curve()
+    ctx = SimpleNamespace(model=SimpleNamespace(name="trial"))
+    check = SimpleNamespace(folds=[SimpleNamespace(speed=410.0)])
+    opts = SimpleNamespace(element="brgA.sfd", param="C")
+    ax = _figure(ctx, curve, [(1.5e-4, check)], opts).axes[0]
+    assert ax.get_xlabel() == "brgA.sfd C [µm]"
+    assert np.allclose(ax.lines[0].get_xdata(), curve.params * 1e6)
+    assert np.allclose(ax.lines[1].get_xdata(), [150.0])  # the check FRC's fold
+    texts = [t.get_text() for t in ax.texts]
+    assert texts == ["isola\n110.4 µm, 3834 rpm", "isola\n127.3 µm, 4005 rpm"]
+
+
+def test_fold_map_progress_line_lists_the_turns_readably():
+    """It printed a Python list of dicts: "turns [{'param': 0.000110384…, 'rpm': …, 'kind':
+    'isola'}, …]"."""
+    from rotordesign.analyses.fold_map import turns_text
+
+    text = turns_text(_fold_curve(), "C")
+    assert text == ("turns: isola at C = 110.38 µm (3834.2 rpm), "
+                    "isola at C = 127.30 µm (4005.2 rpm)")  # fmt: skip
+    assert turns_text(SimpleNamespace(turns=[]), "C") == "no turns"
+    assert turns_text(SimpleNamespace(turns=[(0.5, 100.0, "cusp")]), "mu") == (
+        "turns: cusp at mu = 0.5 (954.9 rpm)"
+    )

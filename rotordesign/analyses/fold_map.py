@@ -153,8 +153,24 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
     from rotordesign.analyses.hb_forces import standard_keys
 
     summary.update(standard_keys(result))  # of the FRC at the start value
-    ctx.progress(f"fold_map: {curve.params.size} curve points, turns {summary['turns']}")
+    ctx.progress(f"fold_map: {curve.params.size} curve points, {turns_text(curve, options.param)}")
     return summary
+
+
+def param_scale(param: str) -> tuple[float, str]:
+    """(factor, unit) the parameter is shown in: a clearance C in µm (it reads best so, and
+    the case files keep it in m), any other parameter as it is."""
+    return (1e6, "µm") if param == "C" else (1.0, "")
+
+
+def turns_text(curve: FoldCurve, param: str) -> str:
+    """The fold curve's turns for the progress line: kind, parameter (in its shown unit), speed."""
+    if not curve.turns:
+        return "no turns"
+    scale, unit = param_scale(param)
+    value = (lambda p: f"{p * scale:.2f} {unit}") if unit else (lambda p: f"{p:.5g}")
+    parts = [f"{kind} at {param} = {value(p)} ({w * RPM:.1f} rpm)" for p, w, kind in curve.turns]
+    return "turns: " + ", ".join(parts)
 
 
 def _with_param(system, options: Options, value: float):
@@ -233,17 +249,19 @@ def _write(ctx, curve: FoldCurve, radius, eps, checks, options: Options) -> None
 def _figure(ctx, curve: FoldCurve, checks, options: Options):
     from rotordesign.plots.branches import plot_fold_curve
 
-    label = f"{options.element} {options.param}" + (" [m]" if options.param == "C" else "")
+    scale, unit = param_scale(options.param)
+    label = f"{options.element} {options.param}" + (f" [{unit}]" if unit else "")
     title = f"{ctx.model.name}: fold curve = boundary of the bistable region"
-    fig = plot_fold_curve(curve.params, curve.speeds, label, title=title)
+    fig = plot_fold_curve(curve.params * scale, curve.speeds, label, title=title)
     ax = fig.axes[0]
     for n, (v, r) in enumerate(checks):
-        ax.plot([v] * len(r.folds), [f.speed * RPM for f in r.folds], "ks", mfc="none", ms=6,
-                label="folds of FRCs (check)" if n == 0 else None)  # fmt: skip
+        ax.plot([v * scale] * len(r.folds), [f.speed * RPM for f in r.folds], "ks", mfc="none",
+                ms=6, label="folds of FRCs (check)" if n == 0 else None)  # fmt: skip
     for p, w, kind in curve.turns:
-        ax.plot(p, w * RPM, "x", color="k", ms=9)
-        ax.annotate(f"{kind}\n{p:.4g}, {w * RPM:.0f} rpm", (p, w * RPM), xytext=(6, -4),
-                    textcoords="offset points", fontsize=8)  # fmt: skip
+        ax.plot(p * scale, w * RPM, "x", color="k", ms=9)
+        ax.annotate(f"{kind}\n{p * scale:.4g}{' ' + unit if unit else ''}, {w * RPM:.0f} rpm",
+                    (p * scale, w * RPM), xytext=(6, -4), textcoords="offset points",
+                    fontsize=8)  # fmt: skip
     ax.legend(fontsize=8) if checks else None
     return fig
 
@@ -267,7 +285,7 @@ def combine(cases: list[tuple[dict, dict, Path]], out_dir: Path) -> dict:
             continue
         p, rpm, _ = read_curve(path)
         key = next(k for k in summary.get("start", {"": 0}) if k != "folds_rpm")
-        unit = 1e6 if key == "C" else 1.0  # clearances read best in µm
+        unit, unit_name = param_scale(key)  # clearances read best in µm
         p = p * unit
         ax.plot(
             p, rpm, "-", color="C3", lw=1.6, label="fold curve (continuation)" if n == 0 else None
@@ -275,7 +293,8 @@ def combine(cases: list[tuple[dict, dict, Path]], out_dir: Path) -> dict:
         n += 1
         for t in summary.get("turns", []):
             ax.plot(t["param"] * unit, t["rpm"], "kx", ms=9)
-            text = f"{t['kind']}: {key} = {t['param']:.4g}, {t['rpm']:.0f} rpm"
+            text = (f"{t['kind']}: {key} = {t['param'] * unit:.4g}"
+                    f"{' ' + unit_name if unit_name else ''}, {t['rpm']:.0f} rpm")  # fmt: skip
             xy = (t["param"] * unit, t["rpm"])
             ax.annotate(text, xy, xytext=(6, -10), textcoords="offset points", fontsize=8)
         for c in summary.get("checks", []):

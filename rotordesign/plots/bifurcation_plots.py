@@ -14,6 +14,8 @@ from matplotlib.figure import Figure  # object API: no pyplot state, no backend 
 from rotordesign.plots.branches import _runs
 from rotordesign.units import RPM
 
+# what the section coordinate is (rotordesign.analyses.poincare.coordinate)
+COORDINATE_LABEL = {"v": "displacement v", "radius": "orbit radius"}
 SWEEP_STYLE = {"up": {"marker": ".", "color": "C0"}, "down": {"marker": "x", "color": "C3"}}
 
 
@@ -56,9 +58,8 @@ def plot_bifurcation_diagram(
         if any(c.kind == "torus" for c in curves):
             ax.fill([], [], color="0.4", alpha=0.2, lw=0, label="HB torus: on its section")
     ax.set_xlabel("spin speed [rpm]")
-    ax.set_ylabel(
-        f"orbit radius at phase 0 of each revolution{f' at {location}' if location else ''} [µm]"
-    )
+    ax.set_ylabel(f"{COORDINATE_LABEL.get(coordinate, coordinate)} at phase 0 of each revolution"
+                  f"{f' at {location}' if location else ''} [µm]")  # fmt: skip
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title(title or "bifurcation diagram (Poincaré section, once per revolution)")
