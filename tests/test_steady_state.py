@@ -173,3 +173,33 @@ def test_a_quasi_periodic_rotor_motion_is_not_periodic(trial_rotor):
                                       for k in range(-4 * m, 4 * m + 1))]  # fmt: skip
     assert off  # a line no period-m motion has
     assert not ss.converged and ss.period == 0 and ss.error > opts.tol
+
+
+def test_a_small_support_force_settles_with_the_largest_orbit():
+    """Each watched coordinate is judged against its own orbit: on the paper rotor's bistable
+    sweep case at 2000 rpm (tol 1e-4) the detection judged everything against the largest
+    orbit, at the SFD, and stopped with support 3's casing force (a quarter of support 2's) 6e-4
+    off. Reference: the same run continued to tol 1e-9."""
+    from pathlib import Path
+
+    from rotordesign.forces.transmitted import rotor_supports
+    from rotordesign.model.assembly import assemble, rotor_system
+    from rotordesign.model.yaml_io import load_model
+
+    paper = Path(__file__).parents[1] / "studies" / "paper_rotor.yaml"
+    model = load_model(paper, {
+        "supports.support1.sfd": {"mu": 0.02976, "R": 0.025, "L": 0.005, "C": 5.45e-5},
+        "unbalance.u6.me": 7.17363e-4, "damping.rayleigh.beta": 1.0e-4,
+    })  # fmt: skip
+    rotor = assemble(model)
+    system = rotor_system(model, rotor)
+    B = np.hstack([rotor.support_placement("support1"), rotor.support_placement("support2")])
+    supports = rotor_supports(model, system)
+    w = 2000 * np.pi / 30
+    q0, v0 = linearised_start(system, w)
+    runs = [steady_state(system, w, B, options=SteadyStateOptions(tol=tol, max_revolutions=n),
+                         q0=q0, v0=v0, supports=supports)
+            for tol, n in ((1e-4, 200), (1e-9, 2000))]  # fmt: skip
+    assert all(r.converged for r in runs)
+    assert np.max(np.abs(runs[0].forces / runs[1].forces - 1)) < 1e-4
+    assert np.max(np.abs(runs[0].amplitudes / runs[1].amplitudes - 1)) < 1e-4

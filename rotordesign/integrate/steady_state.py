@@ -9,10 +9,13 @@ Public API::
 
 ``outputs`` is (n_dof, 2m): m locations, each a (v, w) column pair (e.g. ``rotor.placement(x)``).
 The detection watches what the results are made of: the displacements sampled over each
-revolution at the outputs and at the nonlinear elements' local coordinates. After revolution r
+revolution at the outputs, at the nonlinear elements' local coordinates and, given ``supports``,
+at the supports whose casing forces are reported (a slow mode at an unwatched support left its
+force 8e-4 off when the outputs had settled to 3e-5). After revolution r
 these samples are compared with those m = 1 … ``max_period`` revolutions earlier; the largest
-change d_m(r), relative to the size of the orbit (its largest coordinate from the axis, or from
-its mean position where amplitudes are measured about the mean), is turned into an error
+change d_m(r), each coordinate relative to the size of its own orbit (its largest value from the
+axis, or from its mean position where amplitudes are measured about the mean; at least 1 % of the
+largest coordinate's), is turned into an error
 estimate d/(1 − ρ) with ρ the largest recent contraction ratio (a geometric tail bound, so a
 slowly decaying transient is not mistaken for a steady state). The smallest period m whose
 estimate falls below ``tol`` wins: m = 1 is synchronous, m ≥ 2 a subharmonic, accepted only if
@@ -197,7 +200,7 @@ def steady_state(
     dt = period_T / nsteps
     depth = max(opt.max_period, opt.keep_revolutions)
     m_out = outputs.shape[1]
-    watched = np.hstack([outputs, system.placement]) if system.n_local else outputs
+    watched = np.hstack([outputs, system.placement, *(s.placement for s in supports)])
     if not watched.shape[1]:  # nothing to watch: every displacement DOF
         watched = np.eye(n)
     recent: deque = deque(maxlen=opt.max_period + 1)  # (samples, size) of the watched motion
@@ -315,25 +318,34 @@ class _SupportLoads:
         }
 
 
-def _size(y: np.ndarray, about_mean: bool) -> float:
-    """Size of one revolution's watched motion y (N, c): its largest coordinate, from the axis
-    or (``about_mean``) from the revolution's mean position, as the amplitudes are measured.
+LOCAL_FLOOR = 1e-2  # a watched coordinate is judged against at least this × the largest
 
-    Floored at √ε times the largest displacement from the axis: a rotor held still off the
-    axis (no excitation) has no orbit to be relative to, only round-off about its position."""
-    far = float(np.abs(y).max(initial=0.0))
-    if not about_mean:
-        return max(far, 1e-300)
-    near = float(np.abs(y - y.mean(axis=0)).max(initial=0.0))
-    return max(near, np.sqrt(np.finfo(float).eps) * far, 1e-300)
+
+def _size(y: np.ndarray, about_mean: bool) -> np.ndarray:
+    """Size of one revolution's watched motion y (N, c), per coordinate: its largest value,
+    from the axis or (``about_mean``) from the revolution's mean position, as the amplitudes are
+    measured — each coordinate relative to its own orbit, so a small one (a stiff support's
+    displacement, its casing force) settles as well as the largest (judged against the largest,
+    a support with a quarter of the force was left 6e-4 off at tol = 1e-4).
+
+    Floored at ``LOCAL_FLOOR`` times the largest coordinate's size (a coordinate near a node of
+    the motion is judged against the motion, not against its own round-off) and at √ε times the
+    largest displacement from the axis: a rotor held still off the axis (no excitation) has no
+    orbit to be relative to, only round-off about its position."""
+    far = np.abs(y).max(axis=0, initial=0.0)
+    own = np.abs(y - y.mean(axis=0)).max(axis=0, initial=0.0) if about_mean else far
+    floor = max(LOCAL_FLOOR * float(own.max(initial=0.0)),
+                np.sqrt(np.finfo(float).eps) * float(far.max(initial=0.0)) if about_mean else 0.0,
+                1e-300)  # fmt: skip
+    return np.maximum(own, floor)
 
 
 def _change(recent: deque, m: int) -> float:
-    """Largest change of the watched displacements (outputs and nonlinear coordinates) sample by
-    sample between the last revolution and the one m earlier, relative to the larger of the two
-    revolutions' sizes (:func:`_size`; symmetric, so a period-2 motion's d₁ does not alternate)."""
+    """Largest change of the watched displacements sample by sample between the last revolution
+    and the one m earlier, each coordinate relative to the larger of its two revolutions' sizes
+    (:func:`_size`; symmetric, so a period-2 motion's d₁ does not alternate)."""
     (y1, s1), (y0, s0) = recent[-1], recent[-1 - m]
-    return float(np.abs(y1 - y0).max(initial=0.0) / max(s1, s0))
+    return float((np.abs(y1 - y0).max(axis=0, initial=0.0) / np.maximum(s1, s0)).max(initial=0.0))
 
 
 def _detect(changes: dict[int, list[float]], rev: int, opt: SteadyStateOptions):
