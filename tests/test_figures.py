@@ -241,3 +241,17 @@ def test_mean_position_figure_dashes_only_the_unstable_stretch():
         if len(ln.get_xdata()) and min(ln.get_xdata()) > 100.0
     ]  # not the ε-at-rest line
     assert sorted(drawn) == sorted([("-", 5), ("--", 4), ("-", 2)] * 2)  # runs share ends
+
+
+def test_overlays_of_more_than_ten_cases_have_distinct_colours():
+    """A study of 12 clearances drew its 1st and 11th cases in one colour (the ten-colour cycle
+    repeated). Reference: the drawn lines' colours, pairwise distinct."""
+    from matplotlib.colors import to_rgba
+
+    from rotordesign.plots.frc_plots import plot_overlay
+
+    rpm = np.linspace(1000.0, 5000.0, 11)
+    curves = [(f"C = {c} µm", rpm, 1e-6 * (1 + 0.1 * c) * np.ones(11)) for c in range(12)]
+    ax = plot_overlay(curves, "s1").axes[0]
+    colours = {to_rgba(ln.get_color()) for ln in ax.lines}
+    assert len(colours) == 12

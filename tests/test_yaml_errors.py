@@ -125,7 +125,7 @@ BAD_STUDIES = {
     "study_unknown_analysis_key": ("analysis.delay", "did you mean 'delay_s'?"),
     "study_unknown_analysis_type": ("analysis.type", "unknown analysis 'frequency_response'"),
     "study_missing_model": ("model", "missing"),
-    "study_model_file_missing": ("model", "no model file"),
+    "study_model_file_missing": ("model", "is read relative to the study file's folder"),
     "study_unknown_top_key": ("parameters", "unknown key"),
     "study_zip_unequal": ("grid.zip", "equal lengths"),
     "study_grid_unknown_support": ("grid.product.supports.support9.k_b", "no key 'support9'"),

@@ -22,6 +22,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from matplotlib.figure import Figure  # object API: no pyplot state, no backend change
 
+from rotordesign.plots import case_colours
 from rotordesign.units import RPM
 
 
@@ -330,8 +331,9 @@ def plot_overlay(curves: Sequence[tuple[str, object]], location: str, title: str
     """Several FRCs (label, result) at one location, e.g. one per SFD clearance."""
     fig = Figure(figsize=(8, 4.8), layout="constrained")
     ax = fig.subplots()
+    colours = case_colours(len(curves))
     for i, (label, result) in enumerate(curves):
-        plot_frc(result, [location], ax=ax, label_prefix=f"{label}: ", color=f"C{i}",
+        plot_frc(result, [location], ax=ax, label_prefix=f"{label}: ", color=colours[i],
                  annotate=False, quantity=quantity)  # fmt: skip
     ax.set_title(title or f"FRC at {location}")
     return fig

@@ -11,6 +11,8 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 from matplotlib.figure import Figure  # object API: no pyplot state, no backend change
 
+from rotordesign.plots import case_colours
+
 
 def plot_frc(
     rpm: np.ndarray,
@@ -127,9 +129,10 @@ def plot_overlay(curves: Sequence[tuple], location: str, title: str = "") -> Fig
     """Several cases' curves (label, rpm, amplitude [m][, peaks [(rpm, amplitude [m])]]) at one
     location; each curve is drawn through its refined peaks (:func:`with_peaks`)."""
     ax = Figure(figsize=(8, 4.8), layout="constrained").subplots()
+    colours = case_colours(len(curves))
     for k, (label, rpm, amp, *rest) in enumerate(curves):
         x, y = with_peaks(rpm, amp, rest[0] if rest else ())
-        ax.plot(x, y * 1e6, "-", color=f"C{k % 10}", lw=1.4, label=label)
+        ax.plot(x, y * 1e6, "-", color=colours[k], lw=1.4, label=label)
     if title:
         ax.set_title(title)
     ax.set_xlabel("spin speed [rpm]")

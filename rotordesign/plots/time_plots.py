@@ -12,6 +12,8 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 from matplotlib.figure import Figure
 
+from rotordesign.plots import case_colours
+
 UM = 1e6  # m -> µm
 FORCE_LABEL = ("force on the casing, max |F|", "N", 1.0)  # (label, unit, scale) of plot_sweep
 
@@ -82,10 +84,11 @@ def plot_sweep(
     (the amplitude in µm, or :data:`FORCE_LABEL`)."""
     name, unit, scale = quantity
     ax = Figure(figsize=(8, 4.8), layout="constrained").subplots()
+    colours = case_colours(len(curves))
     for k, (label, rpm, amp) in enumerate(curves):
         marker = "^" if label.endswith("up") else "v" if label.endswith("down") else "o"
         ax.plot(rpm, np.asarray(amp) * scale, "-", marker=marker, ms=3.5, lw=1.2,
-                color=f"C{k % 10}", label=label)  # fmt: skip
+                color=colours[k], label=label)  # fmt: skip
     ax.set_xlabel("spin speed [rpm]")
     ax.set_ylabel(f"{name} at {location} [{unit}]")
     ax.grid(True, alpha=0.3)

@@ -114,7 +114,8 @@ def load_study(path: str | Path) -> Study:
         raise InputError(f, "study", f"{name!r}: use letters, digits, '.', '_' or '-' (a folder)")
     model_path = Path(os.path.normpath(path.parent / convert(raw["model"], str, f, "model")))
     if not model_path.is_file():
-        raise InputError(f, "model", f"no model file {str(model_path)!r}")
+        where = f"{raw['model']!r} is read relative to the study file's folder"
+        raise InputError(f, "model", f"no model file {str(model_path.absolute())!r} ({where})")
     overrides = _mapping(raw.get("overrides"), f, "overrides")
     model_raw = read_yaml(model_path)
     if is_study_mapping(model_raw):
