@@ -255,3 +255,25 @@ def test_overlays_of_more_than_ten_cases_have_distinct_colours():
     ax = plot_overlay(curves, "s1").axes[0]
     colours = {to_rgba(ln.get_color()) for ln in ax.lines}
     assert len(colours) == 12
+
+
+def test_waterfall_order_labels_apart_and_a_height_scale():
+    """The waterfall's "0.5×" and "1×" labels were drawn over each other and its curves had no
+    amplitude scale (a new user's remarks). Reference: the labels' drawn boxes, pairwise; the
+    scale text names the largest line in µm."""
+    from rotordesign.plots.bifurcation_plots import plot_waterfall
+
+    rpm = np.linspace(3000.0, 6000.0, 7)
+    freq = np.linspace(-3000.0, 3000.0, 6001)  # wide: 0.5× and 1× 50 Hz apart
+    spectra = [(freq, 1e-5 * np.exp(-(((freq - s / 60) / 2.0) ** 2))[:, None]) for s in rpm]
+    fig = plot_waterfall(rpm, spectra, name="s1")
+    FigureCanvasAgg(fig).draw()
+    renderer = fig.canvas.get_renderer()
+    ax = fig.axes[0]
+    orders = [t for t in ax.texts if t.get_text().endswith("×")]
+    assert sorted(t.get_text() for t in orders) == ["-1×", "0.5×", "1×", "2×"]
+    boxes = [t.get_window_extent(renderer) for t in orders]
+    for i in range(len(boxes)):
+        for j in range(i + 1, len(boxes)):
+            assert not boxes[i].overlaps(boxes[j]), (orders[i].get_text(), orders[j].get_text())
+    assert any("10 µm (the largest line)" in t.get_text() for t in ax.texts)

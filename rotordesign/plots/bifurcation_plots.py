@@ -83,12 +83,21 @@ def plot_waterfall(
     for s, (freq, amp) in zip(rpm, spectra, strict=True):
         ax.plot(freq, s + 2.5 * step * amp[:, location] / top, color="C0", lw=0.7)
     fmax = max((float(np.max(np.abs(f))) for f, _ in spectra if f.size), default=1.0)
-    for order in orders:
-        for sign in (1, -1) if order == 1.0 else (1,):
-            ax.plot(sign * order * np.asarray(rpm) / 60, rpm, ":", color="0.5", lw=0.8)
-            ax.annotate(f"{sign * order:g}×", (sign * order * rpm[-1] / 60, rpm[-1]),
-                        fontsize=7, color="0.4")  # fmt: skip
     ax.set_xlim(-fmax, fmax)
+    ends = sorted(sign * order * rpm[-1] / 60 for order in orders
+                  for sign in ((1, -1) if order == 1.0 else (1,)))  # fmt: skip
+    ax.figure.draw_without_rendering()  # the axes' final width: a label's width in Hz
+    width = 24.0 / (ax.get_window_extent().width * 72.0 / ax.figure.dpi) * 2 * fmax
+    tier, last = 0, -np.inf
+    for x in ends:  # labels above the lines' top ends, a tier higher where two would touch
+        ax.plot(x * np.asarray(rpm) / rpm[-1], rpm, ":", color="0.5", lw=0.8)
+        tier = tier + 1 if x - last < width else 0
+        last = x
+        ax.annotate(f"{x * 60 / rpm[-1]:g}×", (x, rpm[-1]), xytext=(0, 3 + 9 * tier),
+                    textcoords="offset points", ha="center", va="bottom", fontsize=7,
+                    color="0.4")  # fmt: skip
+    ax.annotate(f"curve height: {2.5 * step:g} rpm = {top * 1e6:.3g} µm (the largest line)",
+                (0.01, 0.01), xycoords="axes fraction", fontsize=7, color="0.3")  # fmt: skip
     ax.set_xlabel("frequency [Hz] (forward whirl > 0, backward < 0)")
     ax.set_ylabel("spin speed [rpm] (each spectrum drawn at its speed)")
     ax.grid(True, alpha=0.3)
