@@ -151,6 +151,7 @@ BAD_STUDIES = {
     "study_optimise_unknown_support": ("analysis.variables[0].name", "no support 'support2'"),
     "study_optimise_support_without_sfd": ("analysis.variables[0].name", "left has no SFD"),
     "study_optimise_bounds_reversed": ("analysis.variables[0]", "lower 1e+07 must be below"),
+    "study_optimise_limit_in_um": ("analysis.limits.amplitude_disk", "25 µm is 2.5e-05"),
     # the model's own rules at the ends of a variable's range (first-hour trial: check said OK)
     "study_optimise_clearance_above_radius": ("analysis.variables[0].upper", "R = 0.025 m"),
     "study_optimise_negative_stiffness": ("analysis.variables[0].lower", "is negative"),

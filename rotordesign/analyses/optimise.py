@@ -113,6 +113,11 @@ class Options:
         for name, value in (self.limits or {}).items():
             if not value > 0:
                 raise ValueError(f"limits.{name}: must be positive, got {value:g}")
+            if name.startswith("amplitude_") and value > MAX_ORBIT_LIMIT:
+                raise ValueError(
+                    f"limits.{name}: {value:g} m is no orbit limit (SI: metres; "
+                    f"{value:g} µm is {value * 1e-6:g}, {value:g} mm is {value * 1e-3:g})"
+                )
         if self.pareto_points == 1 or self.pareto_points < 0:
             raise ValueError(f"pareto_points must be 0 or ≥ 2, got {self.pareto_points}")
         if self.pareto_points and not (self.pareto_outputs or self._amplitude_limits()):
@@ -123,6 +128,9 @@ class Options:
 
     def sweep(self) -> tuple[str, ...]:
         return self.pareto_outputs or self._amplitude_limits()
+
+
+MAX_ORBIT_LIMIT = 0.01  # [m]: an amplitude limit above 10 mm is a units slip (µm or mm as m)
 
 
 def objective_outputs(options: Options, nodes: tuple[str, ...]) -> tuple[str, ...]:
