@@ -257,3 +257,23 @@ def test_casing_force_without_the_static_load(tmp_path):
     assert float(row["force_dynamic_max_support1_N"]) == pytest.approx(dynamic, rel=1e-5)
     head = (tmp_path / "heavy" / "hb_forces.csv").read_text().splitlines()[0]
     assert "force_support1_dynamic_max_N" in head
+
+
+def test_force_csv_reads_back_its_supports_only(tmp_path):
+    """hb_forces.csv of a loaded rotor has a dynamic-force column per support; reading the
+    total forces back for the study overlays must not take it for a support of its own (the
+    overlays drew a 'support1_dynamic'). Reference: the columns written."""
+    from types import SimpleNamespace
+
+    from rotordesign.analyses.hb_forces import read_max, write_csv
+    from rotordesign.forces.transmitted import ForceTable
+
+    n = 3
+    table = ForceTable(("s1", "s2"), np.ones((n, 2)), np.ones((n, 2, 2)), (), np.zeros((n, 0)),
+                       0.5 * np.ones((n, 2)))  # fmt: skip
+    result = SimpleNamespace(speeds=np.array([100.0, 200.0, 300.0]), folds=(), stable=np.ones(n),
+                             stability_evaluated=True, means=np.zeros((n, 1, 2)))  # fmt: skip
+    write_csv(result, table, tmp_path / "hb_forces.csv")
+    assert "force_s1_dynamic_max_N" in (tmp_path / "hb_forces.csv").read_text()
+    back = read_max(tmp_path / "hb_forces.csv")
+    assert sorted(back) == ["s1", "s2"] and np.all(back["s1"] == 1.0)

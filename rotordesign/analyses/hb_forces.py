@@ -76,7 +76,7 @@ def read_max(path: Path) -> dict[str, np.ndarray]:
     return {
         h[len("force_") : -len("_max_N")]: np.array([float(r[j]) for r in body])
         for j, h in enumerate(head)
-        if h.startswith("force_") and h.endswith("_max_N")
+        if h.startswith("force_") and h.endswith("_max_N") and not h.endswith("_dynamic_max_N")
     }
 
 
