@@ -40,6 +40,7 @@ analysis:
   no_bistability: true
   n_harmonics: 3
   multistart: 2
+  max_iter: 80  # per Ipopt round: 25 (the default) ended both starts at Maximum_Iterations_Exceeded
   grid_points: 3
   reference_design: {supports.support2.sfd.C: 1.4e-5, supports.support2.k_bnl: 8.0e8}
 outputs: {nodes: [support1, support2, support3, c1, c6, t2], figures: true}
