@@ -4,36 +4,11 @@ reported where a branch point cannot be located."""
 from dataclasses import replace
 
 import numpy as np
+from _crossing import CurvedCrossing, broken_branch
 
 from rotordesign.continuation import Settings, trace
 from rotordesign.continuation.arclength import Scaled
 from rotordesign.units import RPM
-
-
-class CurvedCrossing:
-    """R = (x − λ²)(λ − x/10) (analytic): the parabola x = λ² crossed at (0, 0) by a line."""
-
-    def residual(self, x, lam):
-        z = x[0]
-        a, b = z - lam * lam, lam - 0.1 * z
-        return np.array([a * b]), np.array([[b - 0.1 * a]]), np.array([-2 * lam * b + a])
-
-
-def _broken_branch():
-    """The parabola traced, and the problem with a residual that cannot be evaluated strictly
-    inside the bracket of its branch point (a ValueError, as a failed HB evaluation)."""
-    br = trace(CurvedCrossing(), np.array([1.0]), (-1.0, 1.0), 1.0,
-               settings=Settings(step=0.1, step_max=0.1))  # fmt: skip
-    j = br.branch_points[0]
-    lo, hi = br.lam[j - 1], br.lam[j]
-
-    class Broken(CurvedCrossing):
-        def residual(self, x, lam):
-            if lo < lam < hi:
-                raise ValueError("cannot evaluate")
-            return super().residual(x, lam)
-
-    return Broken(), br, j
 
 
 def test_a_branch_point_that_cannot_be_located_is_reported_not_raised():
@@ -44,7 +19,7 @@ def test_a_branch_point_that_cannot_be_located_is_reported_not_raised():
     lies in; its describe() line says so. Before: the RuntimeError."""
     from rotordesign.bifurcations import BRANCH_POINT, find_bifurcations
 
-    problem, br, j = _broken_branch()
+    problem, br, j = broken_branch()
     found = find_bifurcations(problem, None, br, {}, 1.0, Settings())
     assert [b.kind for b in found] == [BRANCH_POINT]
     b = found[0]
@@ -83,7 +58,7 @@ def test_the_hb_analysis_warns_of_every_branch_point_not_located():
     from rotordesign.bifurcations import find_bifurcations
     from rotordesign.hb.frc import FRC
 
-    problem, br, _ = _broken_branch()
+    problem, br, _ = broken_branch()
     found = find_bifurcations(problem, None, br, {}, 1.0, Settings())
     n = len(br.lam)
     sub = FRC(br.lam, br.x, (), np.zeros((n, 0)), (), np.zeros((n, 0)), np.zeros(n, bool), (),

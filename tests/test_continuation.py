@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from _crossing import CurvedCrossing, broken_branch
 
 from rotordesign.continuation import Settings, Status, trace
 
@@ -246,16 +247,6 @@ def test_branch_point_next_to_a_fold_of_the_crossing_branch_is_located():
             assert abs(p.residual(x, lam)[0][0]) < Settings().tol  # the corrector's tolerance
 
 
-class CurvedCrossing:
-    """R = (x − λ²)(λ − x/10) (analytic): the parabola x = λ² is crossed at (0, 0) by the line
-    λ = x/10, nearly at right angles."""
-
-    def residual(self, x, lam):
-        z = x[0]
-        a, b = z - lam * lam, lam - 0.1 * z
-        return np.array([a * b]), np.array([[b - 0.1 * a]]), np.array([-2 * lam * b + a])
-
-
 def test_branch_point_on_a_curved_branch_is_located_without_jumping_to_the_crossing_one():
     """Regression (a trial rotor's period-2 branch: "corrector failed while locating a branch
     point"): along the parabola the chord between the two points either side of the branch
@@ -290,18 +281,9 @@ def test_a_branch_point_search_that_fails_says_so_and_keeps_its_best_point():
     from rotordesign.continuation.arclength import Scaled
     from rotordesign.continuation.branch_points import locate, locate_point
 
-    br = trace(CurvedCrossing(), np.array([1.0]), (-1.0, 1.0), 1.0,
-               settings=Settings(step=0.1, step_max=0.1))  # fmt: skip
-    j = br.branch_points[0]
+    broken, br, j = broken_branch()
     lo, hi = br.lam[j - 1], br.lam[j]
-
-    class Broken(CurvedCrossing):
-        def residual(self, x, lam):
-            if lo < lam < hi:
-                raise ValueError("cannot evaluate")
-            return super().residual(x, lam)
-
-    S = Scaled(Broken(), 1.0, 2.0, 1.0)
+    S = Scaled(broken, 1.0, 2.0, 1.0)
     ya, yb = S.join(br.x[j - 1], lo), S.join(br.x[j], hi)
     found = locate_point(S, ya, yb, Settings())
     assert not found.exact and found.reason == "corrector failed"
