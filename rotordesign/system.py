@@ -115,7 +115,8 @@ class LinearElement:
 
     ``k[i, j]`` is the force in direction i per displacement in direction j (k_vv, k_vw / k_wv,
     k_ww) [N/m], ``c`` likewise [N s/m]; each is a :class:`SpeedTable` over the spin speed
-    (one entry: constant). ``support`` names the support (or seal) it belongs to.
+    (one row, or rows all equal: constant, ``speed_table.rows_equal``). ``support`` names the
+    support (or seal) it belongs to.
     """
 
     name: str
