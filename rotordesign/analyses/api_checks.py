@@ -162,35 +162,39 @@ def judge(response: str, location: str, peak_rpm: float, peak_amp: float, hp: Ha
           operating_rpm: tuple[float, float]) -> Critical:  # fmt: skip
     """Separation margin of one peak (amplitude [m], max orbit radius) against the operating
     range (minimum operating speed, maximum continuous speed) [rpm]."""
-    lo, hi = operating_rpm
-    if peak_rpm < lo:
-        position, margin = "below", 100.0 * (lo - peak_rpm) / lo
-    elif peak_rpm > hi:
-        position, margin = "above", 100.0 * (peak_rpm - hi) / hi
-    else:
-        position = "inside"
-        margin = -100.0 * min(peak_rpm - lo, hi - peak_rpm) / max(lo, 1e-300)
+    position, margin = separation(peak_rpm, operating_rpm)
+    required, passed = margin_verdict(hp.af, position, margin)
     note = hp.note
     if position == "inside":
-        required = 0.0
-        passed = hp.af is not None and hp.af < 2.5
-        note = "; ".join(
-            filter(
-                None,
-                [
-                    note,
-                    "a critical inside the operating range"
-                    + (" (critically damped: AF < 2.5)" if passed else ""),
-                ],
-            )
-        )
-    else:
-        required = required_margin(hp.af, position == "below")
-        passed = margin >= required
-        if hp.af is None:
-            note = "; ".join(filter(None, [note, "AF not determined: required margin at AF → ∞"]))
+        inside = "a critical inside the operating range"
+        note = "; ".join(filter(None, [note, inside + (" (critically damped: AF < 2.5)"
+                                                       if passed else "")]))  # fmt: skip
+    elif hp.af is None:
+        note = "; ".join(filter(None, [note, "AF not determined: required margin at AF → ∞"]))
     return Critical(response, location, float(peak_rpm), 2.0 * float(peak_amp), hp.n1, hp.n2,
                     hp.af, position, margin, required, bool(passed), note)  # fmt: skip
+
+
+def separation(rpm: float, operating_rpm: tuple[float, float]) -> tuple[str, float]:
+    """("below" | "above" | "inside", separation margin [%]) of a critical at ``rpm`` from the
+    operating range: % of the minimum operating speed below it, of the maximum continuous speed
+    above it, negative inside (the distance to the nearer end, % of the minimum)."""
+    lo, hi = operating_rpm
+    if rpm < lo:
+        return "below", 100.0 * (lo - rpm) / lo
+    if rpm > hi:
+        return "above", 100.0 * (rpm - hi) / hi
+    return "inside", -100.0 * min(rpm - lo, hi - rpm) / max(lo, 1e-300)
+
+
+def margin_verdict(af: float | None, position: str, margin: float) -> tuple[float, bool]:
+    """(required margin [%], passed) of a critical with amplification factor ``af`` (None: not
+    determined) at ``position`` with ``margin`` (:func:`separation`): inside the range none is
+    required and only a critically damped one (AF < 2.5) passes."""
+    if position == "inside":
+        return 0.0, af is not None and af < 2.5
+    required = required_margin(af, position == "below")
+    return required, margin >= required
 
 
 def local_peaks(rpm: np.ndarray, amp: np.ndarray, floor: float = 0.0) -> list[int]:

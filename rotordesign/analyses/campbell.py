@@ -175,22 +175,15 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
 
 
 def separation_margin(rpm: float, log_dec: float, operating: tuple[float, float]) -> dict:
-    """A critical speed's separation margin from the operating range [%] (API 684: of the
-    minimum operating speed below it, of the maximum continuous speed above it; negative inside)
-    and the required one at the amplification factor AF = π/δ of its log decrement δ (the
-    standard's estimate from the damping; ∞ for δ ≤ 0)."""
-    from rotordesign.analyses.api_checks import required_margin
+    """A critical speed's API 684 separation margin from the operating range and the required
+    one (:func:`~rotordesign.analyses.api_checks.separation`, ``margin_verdict``), at the
+    amplification factor AF = π/δ of its log decrement δ (the standard's estimate from the
+    damping; ∞ for δ ≤ 0)."""
+    from rotordesign.analyses.api_checks import margin_verdict, separation
 
-    lo, hi = operating
     af = math.pi / log_dec if log_dec > 0 else math.inf
-    if rpm < lo:
-        position, margin = "below", 100.0 * (lo - rpm) / lo
-    elif rpm > hi:
-        position, margin = "above", 100.0 * (rpm - hi) / hi
-    else:
-        position, margin = "inside", -100.0 * min(rpm - lo, hi - rpm) / lo
-    required = required_margin(af, position == "below")
-    passed = af < 2.5 if position == "inside" else margin >= required
+    position, margin = separation(rpm, operating)
+    required, passed = margin_verdict(af, position, margin)
     return {"rpm": float(rpm), "af": float(af), "position": position, "margin_pct": margin,
             "required_pct": required, "passed": bool(passed)}  # fmt: skip
 
