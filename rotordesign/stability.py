@@ -654,10 +654,11 @@ def label_branch(
     """Stable flag of every branch point; fold points are marginal and labelled unstable.
 
     ``mode="all"`` evaluates every point. ``mode="segments"`` evaluates ``per_segment`` points in
-    each stretch between folds (always the ones next to each fold), at most ``MAX_GAP`` apart,
-    and halves every interval where two samples disagree or, given ``spectrum(i)`` (the
-    multipliers of an evaluated point), where a multiplier may have crossed the unit circle and
-    come back (:func:`_sample_branch`), so the labels are exact up to the bisection.
+    each stretch between folds (always the ones next to each fold) and halves every interval
+    where two samples disagree, where it is longer than ``MAX_GAP`` points (only near the unit
+    circle, given ``spectrum(i)``, the multipliers of an evaluated point) or where a multiplier
+    may have crossed the circle and come back (:func:`_sample_branch`), so the labels are exact
+    up to the bisection.
     """
     labels = _sample_branch(evaluate, n_points, fold_indices, mode, per_segment, spectrum)
     return np.array([bool(v) for v in labels], dtype=bool)

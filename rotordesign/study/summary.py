@@ -150,15 +150,11 @@ def format_rows(table: list[dict[str, str]]) -> list[str]:
             parts.append(r["verdict"])
         if r.get("optimum"):
             parts.append("optimum " + r["optimum"])
-        peaks = [f"{c[5:-2]} {float(v) * 1e6:.3g} µm @ {_rpm(r, c[:-2])}" for c, v in r.items()
-                 if c.startswith("peak_") and c.endswith("_m") and v]  # fmt: skip
-        forces = [f"{c[10:-2]} {float(v):.4g} N @ {_rpm(r, c[:-2])}" for c, v in r.items()
-                  if c.startswith("force_max_") and c.endswith("_N") and v]  # fmt: skip
-        dynamic = [f"{c[18:-2]} {float(v):.4g} N @ {_rpm(r, c[:-2])}" for c, v in r.items()
-                   if c.startswith("force_dynamic_max_") and c.endswith("_N") and v]  # fmt: skip
+        peaks = _at_speeds(r, "peak_", "m")
+        forces = _at_speeds(r, "force_max_", "N")
+        dynamic = _at_speeds(r, "force_dynamic_max_", "N")
         eps = [f"{c[8:]} {float(v):.3f}" for c, v in r.items() if c.startswith("eps_max_") and v]
-        qp = [f"{c[18:-2]} {float(v) * 1e6:.3g} µm @ {_rpm(r, c[:-2])}" for c, v in r.items()
-              if c.startswith("quasiperiodic_max_") and c.endswith("_m") and v]  # fmt: skip
+        qp = _at_speeds(r, "quasiperiodic_max_", "m")
         if peaks:
             parts.append("peak " + ", ".join(peaks))
         if forces:
@@ -191,6 +187,15 @@ def format_rows(table: list[dict[str, str]]) -> list[str]:
             parts.append(r["nonlinear_elements"])
         lines.append("; ".join(parts))
     return lines
+
+
+def _at_speeds(row: dict, prefix: str, unit: str) -> list[str]:
+    """ "<name> <value> @ <rpm>" of the row's ``<prefix><name>_<unit>`` columns: amplitudes
+    (unit "m") in µm, forces ("N") in N."""
+    text = {"m": lambda v: f"{v * 1e6:.3g} µm", "N": lambda v: f"{v:.4g} N"}[unit]
+    tail = f"_{unit}"
+    return [f"{c[len(prefix) : -len(tail)]} {text(float(v))} @ {_rpm(row, c[: -len(tail)])}"
+            for c, v in row.items() if c.startswith(prefix) and c.endswith(tail) and v]  # fmt: skip
 
 
 def _rpm(row: dict, prefix: str) -> str:
