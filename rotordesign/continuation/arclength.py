@@ -139,7 +139,7 @@ class Scaled:
         if info > 0:
             raise np.linalg.LinAlgError(f"singular bordered system (dgesv info = {info})")
         norm = math.sqrt(float(v @ v))
-        return v / norm if v @ previous > 0 else -v / norm, _lu_sign(lu, piv)
+        return v / norm if v @ previous > 0 else -v / norm, lu_sign(lu, piv)
 
     def correct(self, y_pred: np.ndarray, t: np.ndarray, settings: Settings):
         """Newton on [R(y); tᵀ(y − y_pred)] = 0. Returns (y, J, iterations) or None.
@@ -186,10 +186,10 @@ def orientation(J: np.ndarray, t: np.ndarray) -> float:
     lu, piv, info = lapack.dgetrf(A, overwrite_a=True)
     if info > 0:  # an exactly zero pivot: det = 0
         return 0.0
-    return _lu_sign(lu, piv)
+    return lu_sign(lu, piv)
 
 
-def _lu_sign(lu: np.ndarray, piv: np.ndarray) -> float:
+def lu_sign(lu: np.ndarray, piv: np.ndarray) -> float:
     """Sign of the determinant from LAPACK's LU: pivots' signs and the row swaps."""
     negative = int(np.count_nonzero(lu.diagonal() < 0)) + int(
         np.count_nonzero(piv - _arange(piv.size))
@@ -258,14 +258,26 @@ def predict(y: np.ndarray, t: np.ndarray, h: float, last) -> np.ndarray:
     L = math.sqrt(float(dy @ dy))
     if L == 0.0:
         return y + h * t
-    u = 1.0 + h / L
+    return hermite(y0, t0, y, t, L, 1.0 + h / L)
+
+
+def hermite(y0: np.ndarray, t0: np.ndarray, y1: np.ndarray, t1: np.ndarray, L: float, u: float):
+    """The cubic Hermite curve through y0 (u = 0) and y1 (u = 1) with unit tangents t0, t1 and
+    chord length L as arclength, at u (u > 1: extrapolated, as :func:`predict` does)."""
     h00, h10, h01, h11 = (
         2 * u**3 - 3 * u**2 + 1,
         u**3 - 2 * u**2 + u,
         3 * u**2 - 2 * u**3,
         u**3 - u**2,
     )
-    return h00 * y0 + h10 * L * t0 + h01 * y + h11 * L * t
+    return h00 * y0 + h10 * L * t0 + h01 * y1 + h11 * L * t1
+
+
+def hermite_slope(y0: np.ndarray, t0: np.ndarray, y1: np.ndarray, t1: np.ndarray, L: float,
+                  u: float) -> np.ndarray:  # fmt: skip
+    """d/du of :func:`hermite` (the curve's direction at u, not normalised)."""
+    d00, d10, d01, d11 = 6 * u**2 - 6 * u, 3 * u**2 - 4 * u + 1, 6 * u - 6 * u**2, 3 * u**2 - 2 * u
+    return d00 * y0 + d10 * L * t0 + d01 * y1 + d11 * L * t1
 
 
 def newton_fixed(problem: Problem, x0: np.ndarray, lam: float, r_scale=1.0, tol=1e-10, max_iter=30):

@@ -21,7 +21,15 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import lapack
 
-from rotordesign.continuation.arclength import Branch, Problem, Scaled, Settings
+from rotordesign.continuation.arclength import (
+    Branch,
+    Problem,
+    Scaled,
+    Settings,
+    hermite,
+    hermite_slope,
+    lu_sign,
+)
 
 
 @dataclass(frozen=True)
@@ -179,11 +187,9 @@ def _predict(known, s: float, ya: np.ndarray, t0: np.ndarray):
     (sa, y_a, t_a), (sb, y_b, t_b) = known[max(k, 1) - 1], known[max(k, 1)]
     gap = float(np.linalg.norm(y_b - y_a))
     u = (s - sa) / (sb - sa)
-    h10, h01, h11 = u**3 - 2 * u**2 + u, 3 * u**2 - 2 * u**3, u**3 - u**2
-    off = h01 * (y_b - y_a) + gap * (h10 * t_a + h11 * t_b) + (y_a - ya)  # the curve − ya
+    off = hermite(y_a, t_a, y_b, t_b, gap, u) - ya
     pred = ya + s * t0 + (off - (t0 @ off) * t0)  # on the hyperplane of s (a line: its chord)
-    d00, d10, d01, d11 = 6 * u**2 - 6 * u, 3 * u**2 - 4 * u + 1, 6 * u - 6 * u**2, 3 * u**2 - 2 * u
-    direction = d00 * y_a + d10 * gap * t_a + d01 * y_b + d11 * gap * t_b
+    direction = hermite_slope(y_a, t_a, y_b, t_b, gap, u)
     return pred, direction / np.linalg.norm(direction)
 
 
@@ -196,8 +202,7 @@ def _det_and_tangent(J: np.ndarray, t0: np.ndarray, direction: np.ndarray):
     if info > 0:  # an exactly zero pivot: det = 0, the null space (2-D) from the SVD
         v = np.linalg.svd(J)[2][-1]
         return 0.0, v if v @ direction > 0 else -v
-    swaps = int(np.count_nonzero(piv != np.arange(piv.size)))
-    det = float(np.prod(lu.diagonal())) * (-1.0 if swaps % 2 else 1.0)
+    det = lu_sign(lu, piv) * float(np.prod(np.abs(lu.diagonal())))
     v = v / np.linalg.norm(v)
     return det, v if v @ direction > 0 else -v
 
