@@ -26,6 +26,12 @@ multipliers that collide on the way (a complex pair meeting on the real axis and
 multiplier leaving through −1 in one step is common at a period doubling); a complex pair
 crossing takes two values of m, counted once.
 
+A fold and a branch point at one point (a pitchfork: the bifurcating branch turns where it meets
+the one it crosses, as a period-2 branch does at a period doubling of the period-1 one) are one
+bifurcation, a branch point. A real multiplier through +1 beside a fold across which the count
+does not change (nothing else between them) is that fold's: a truncated HB turns where its own
+Jacobian is singular, and the Floquet multiplier of its orbits reaches +1 a little off the turn.
+
 Knows the residual protocol and the Floquet functions only (works for any HB whose stability
 model :mod:`rotordesign.stability` accepts, sub-harmonic ones included).
 """
@@ -34,7 +40,7 @@ from __future__ import annotations
 
 import csv
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -189,16 +195,20 @@ def find_bifurcations(
         amps = amplitudes(x, lam) if amplitudes is not None else ()
         found.append(Bifurcation(kind, lam, mu, index, unstable, x, omega2, tuple(amps), note))
 
+    bps = list(branch.branch_points)
+    located_bps = {j: _branch_point(S, y(j - 1), y(j), settings) for j in bps}  # det [J; tᵀ]
     for f in branch.folds:
+        if any(_same_point(S, branch, f, j, located_bps[j][0]) for j in bps):
+            continue  # a pitchfork's turn: the branch point below (one +1 multiplier, one event)
         n = steps_near(f.index - 1, f.index + 1)
         mu = critical(f.x, f.lam, n, 1.0)
         add(FOLD, S.join(f.x, f.lam), mu, f.index, sides(f.index - 1, f.index + 1))
-    bps = list(branch.branch_points)
-    for j in bps:  # located on det [J; tᵀ]
-        yb, note = _branch_point(S, y(j - 1), y(j), settings)
+    for j in bps:
+        yb, note = located_bps[j]
         mu = critical(*S.split(yb), steps_near(j - 1, j), 1.0)
         add(BRANCH_POINT, yb, mu, j, sides(j - 1, j), note)
     folds = [f.index for f in branch.folds]
+    unpaired: list[tuple] = []  # real +1 crossings with no turn in their bracket
     for a, b in zip(idx[:-1], idx[1:], strict=True):
         turns = sum(a < i < b for i in folds) + sum(a < j <= b for j in bps)
         if turns == 1 and abs(count[a] - count[b]) == 1:
@@ -218,8 +228,64 @@ def find_bifurcations(
                 if any(a < i < b for i in folds) or any(a < j <= b for j in bps):
                     continue
                 kind = BRANCH_POINT  # a real multiplier through +1 with no turn: a crossing
+                unpaired.append((yy, mu, hi, (count[a], count[b]), a, b))
+                continue
             add(kind, yy, mu, hi, (count[a], count[b]))
+    for yy, mu, hi, unstable, a, b in unpaired:
+        fold = _fold_of(found, idx, count, folds, bps, a, b)
+        if fold is None:
+            add(BRANCH_POINT, yy, mu, hi, unstable)
+            continue
+        k, f = fold
+        at = S.split(yy)[1]
+        found[k] = replace(
+            f,
+            unstable=unstable,
+            note=(
+                f"Floquet's multiplier crosses +1 at {at * RPM:.3f} rpm, "
+                f"{abs(at - f.speed) * RPM:.3g} rpm from this HB turn (|μ| = "
+                f"{abs(f.multiplier):.5f} here), with no turn or crossing between: one fold; "
+                "the offset is the HB's truncation (more harmonics close it)"
+            ),
+        )
     return tuple(sorted(found, key=lambda f: (f.index, f.kind != FOLD)))
+
+
+def _same_point(S: Scaled, branch: Branch, fold, j: int, yb: np.ndarray) -> bool:
+    """Whether the fold ``fold`` of ``branch`` and its branch point j (located at yb, scaled)
+    are one point: a pitchfork, where the bifurcating branch turns as it meets the one it
+    crosses. Both searches then stop at it (t_λ = 0 and det [J; tᵀ] = 0), but one real
+    multiplier is at +1 (the period-2 branch of the pd_window rotor through its period
+    doubling at 6244.5 rpm: 1.0002, the next 0.66): one bifurcation, a branch point. The fold
+    is an end of the branch point's bracket, or next to it, and nearer the located point than
+    the bracket is long."""
+    if not j - 2 <= fold.index <= j + 1:
+        return False
+    y = lambda i: S.join(branch.x[i], branch.lam[i])  # noqa: E731
+    step = max(np.linalg.norm(y(j) - y(j - 1)), 1e-300)
+    return bool(np.linalg.norm(S.join(fold.x, fold.lam) - yb) < step)
+
+
+def _fold_of(found, idx, count, folds, bps, a: int, b: int):
+    """(position in ``found``, the fold) that a real multiplier crossing +1 between the Floquet
+    points a < b, with no turn of its own, belongs to: a fold across which the count of
+    multipliers outside the circle does not change, with no other fold or branch point between
+    it and (a, b) and the same count at every Floquet point from it to the nearer end of (a, b).
+    A truncated HB turns where its Jacobian is singular, while the Floquet multiplier of its
+    orbits reaches +1 beside it (the pd_window rotor's period-2 branch, H = 5: the turn at
+    6152.115 rpm with μ = 0.9963; the real multiplier 1.0186, 0.99993, 0.9963, 0.982 at the
+    points either side, one crossing). None if there is no such fold."""
+    for k, f in enumerate(found):
+        if f.kind != FOLD or f.unstable[0] != f.unstable[1] or f.note:
+            continue
+        lo, hi = (f.index, a) if f.index <= a else (b, f.index)
+        if any(lo < i < hi for i in folds) or any(lo < j <= hi for j in bps):
+            continue
+        pts = [i for i in idx if f.index - 1 <= i <= a] if f.index <= a else [
+            i for i in idx if b <= i <= f.index + 1]  # fmt: skip
+        if len({count[i] for i in pts}) == 1:
+            return k, f
+    return None
 
 
 def _branch_point(S: Scaled, ya, yb, settings: Settings) -> tuple[np.ndarray, str]:
