@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rotordesign.bifurcations import BRANCH_POINT, FOLD, PERIOD_DOUBLING
+from rotordesign.bifurcations import BRANCH_POINT, FOLD, NEIMARK_SACKER, PERIOD_DOUBLING
 from rotordesign.continuation import Settings
 from rotordesign.hb import HarmonicBalance, frc
 from rotordesign.hb.subharmonic import switch_at_period_doubling
@@ -102,3 +102,29 @@ def test_a_floquet_crossing_beside_an_hb_turn_is_that_fold(period_two):
         assert np.sum(np.sign(g[:-1]) != np.sign(g[1:])) == 1  # ... crossing +1 once there
     for b in two.bifurcations:  # every fold or branch point: a multiplier at +1 to < 1 %
         assert abs(abs(b.multiplier) - 1) < 1e-2, b.describe()
+
+
+def test_a_torus_start_that_the_torus_basis_cannot_hold_says_so(rotor):
+    """The Neimark–Sacker point of the H = 7 branch at 6938.8 rpm: with torus_harmonics 3 the
+    torus basis leaves out harmonics 4–7 of the orbit (1 % of its coefficients, but the
+    orbit's residual in that basis is 80 % of it, the SFD at ε ≈ 0.93): the start's Newton
+    diverged to nan, which was reported as "dynamic stiffness is singular (gbtrf info = 2)".
+    Now the message says what to change; and with torus_harmonics 7 the torus starts with the
+    Floquet secondary frequency of the point (51.97 Hz) to 1e-3."""
+    from rotordesign.hb.torus import TorusBalance
+    from rotordesign.hb.torus_branch import torus_start, trace_torus
+
+    system, locs = rotor
+    rng = (6700 / RPM, 7100 / RPM)
+    hb = HarmonicBalance(system, 7)
+    one = frc(system, rng, locs, 7, None, Settings(max_dlam=25 / 400), "segments", 0.95, hb=hb)
+    ns = [b for b in one.bifurcations if b.kind == NEIMARK_SACKER]
+    assert len(ns) == 1 and abs(ns[0].speed * RPM - 6938.8) < 0.5
+    b = ns[0]
+    model = floquet_model(hb, rng[1])
+    tor = trace_torus(system, hb, model, b, rng, locs, 3, Settings(max_dlam=25 / 400), 0.95)
+    assert tor.status == "FAILED" and len(tor.speeds) == 0
+    assert "singular" not in tor.message and "torus_harmonics ≥ 7" in tor.message, tor.message
+    x0, w0, _ = torus_start(TorusBalance(system, 7), hb, model, b.state, b.speed, b.multiplier)
+    assert abs(x0[-1] - b.secondary_frequency) < 1e-3 * b.secondary_frequency
+    assert abs(w0 - b.speed) < 1e-3 * b.speed

@@ -124,22 +124,54 @@ def torus_start(tb: TorusBalance, hb, model, x, speed: float, mu: complex, rel: 
     tb.phase = bs.rows((0, 1), k)[1].start + c
     amp = bs.rows((0, 1), k)[0].start + c
     z = np.append(np.append(X, abs(omega2)), speed)
-    for _ in range(30):  # Newton on (R, a_amp − r) in (X, ω₂, Ω)
-        R, Jx, Jl = tb.residual(z[:-1], z[-1])
-        G = np.append(R, z[amp] - r)
-        if np.abs(G).max() < tol:
-            break
-        A = np.zeros((n + 2, n + 2))
-        A[: n + 1, : n + 1], A[: n + 1, n + 1], A[n + 1, amp] = Jx, Jl, 1.0
-        z = z - np.linalg.solve(A, G)
-    else:
+    best = float("inf")
+    try:
+        for _ in range(30):  # Newton on (R, a_amp − r) in (X, ω₂, Ω)
+            R, Jx, Jl = tb.residual(z[:-1], z[-1])
+            G = np.append(R, z[amp] - r)
+            best = min(best, float(np.abs(G).max()))
+            if np.abs(G).max() < tol:
+                break
+            A = np.zeros((n + 2, n + 2))
+            A[: n + 1, : n + 1], A[: n + 1, n + 1], A[n + 1, amp] = Jx, Jl, 1.0
+            z = z - np.linalg.solve(A, G)
+            if not np.all(np.isfinite(z)):  # diverged: D(ω) of nan would read "singular"
+                raise FloatingPointError("the Newton iterate is not finite")
+        else:
+            raise FloatingPointError(f"best residual {best:.3g} m against {tol:.3g} m")
+    except (FloatingPointError, np.linalg.LinAlgError) as err:
         raise RuntimeError(
-            f"no torus found next to the Neimark–Sacker point at {speed * RPM:.1f} rpm "
-            f"(residual {np.abs(G).max():.3g} m against {tol:.3g} m)"
-        )
+            f"no torus found next to the Neimark–Sacker point at {speed * RPM:.1f} rpm (Newton "
+            f"diverged: {err}){_truncation_note(tb, hb, X, periodic, speed, omega2, scale)}"
+        ) from err
     _, Jx, Jl = tb.residual(z[:-1], z[-1])
     null = np.linalg.svd(np.column_stack([Jx, Jl]))[2][-1]  # the branch's tangent in (x, Ω)
     return z[:-1], float(z[-1]), null * np.sign(null[amp])  # growing away from the point
+
+
+def _truncation_note(tb: TorusBalance, hb, X, periodic, speed, omega2, scale) -> str:
+    """Why the start may fail: the torus basis |j| + |l| ≤ H_T holds the periodic orbit's
+    harmonics up to H_T only; a periodic branch traced with more (H) that carry a part of the
+    orbit is no solution of the torus HB, and Newton from it can diverge (the pd_window rotor,
+    H = 7, torus H_T = 3: the orbit's residual in the torus basis is 80 % of its size)."""
+    H, HT = hb.n_harmonics // getattr(hb, "divisor", 1), tb.basis.n_harmonics
+    if HT >= H:
+        return ""
+    Xp = X.copy()
+    for m in range(1, len(tb.basis.pairs)):
+        if tb.basis.pairs[m][1]:  # the mode's (j, l ≥ 1) part off: the periodic orbit alone
+            a, b = tb.basis.rows(tb.basis.pairs[m], tb.k)
+            Xp[a], Xp[b] = 0.0, 0.0
+    try:
+        res = float(np.abs(tb.residual(np.append(Xp, abs(omega2)), speed)[0]).max())
+    except np.linalg.LinAlgError:
+        res = float("nan")
+    cut = float(np.abs(periodic[2 * HT + 1 :]).max()) if periodic.shape[0] > 2 * HT + 1 else 0.0
+    return (f"; the torus basis |j| + |l| ≤ {HT} (torus_harmonics) leaves out harmonics "
+            f"{HT + 1}–{H} of the periodic orbit (H = {H}; their largest coefficient is "
+            f"{100 * cut / scale:.2g} % of the orbit's), whose residual in the torus basis is "
+            f"{100 * res / scale:.2g} % of its largest coefficient: set torus_harmonics ≥ "
+            f"{H}")  # fmt: skip
 
 
 def trace_torus(
