@@ -231,14 +231,22 @@ def find_bifurcations(
                 unpaired.append((yy, mu, hi, (count[a], count[b]), a, b))
                 continue
             add(kind, yy, mu, hi, (count[a], count[b]))
-    for yy, mu, hi, unstable, a, b in unpaired:
-        fold = _fold_of(found, idx, count, folds, bps, a, b)
-        if fold is None:
+    # each fold takes the nearest (in speed) crossing it may own, each crossing one fold at most
+    pairs = sorted(
+        (abs(S.split(c[0])[1] - found[k].speed), n, k)
+        for n, c in enumerate(unpaired)
+        for k in _folds_of(found, idx, count, folds, bps, c[4], c[5])
+    )  # fmt: skip
+    owner: dict[int, int] = {}
+    for _, n, k in pairs:
+        if n not in owner and k not in owner.values():
+            owner[n] = k
+    for n, (yy, mu, hi, unstable, _, _) in enumerate(unpaired):
+        if n not in owner:
             add(BRANCH_POINT, yy, mu, hi, unstable)
             continue
-        k, f = fold
-        at = S.split(yy)[1]
-        found[k] = replace(
+        f, at = found[owner[n]], S.split(yy)[1]
+        found[owner[n]] = replace(
             f,
             unstable=unstable,
             note=(
@@ -266,15 +274,16 @@ def _same_point(S: Scaled, branch: Branch, fold, j: int, yb: np.ndarray) -> bool
     return bool(np.linalg.norm(S.join(fold.x, fold.lam) - yb) < step)
 
 
-def _fold_of(found, idx, count, folds, bps, a: int, b: int):
-    """(position in ``found``, the fold) that a real multiplier crossing +1 between the Floquet
-    points a < b, with no turn of its own, belongs to: a fold across which the count of
-    multipliers outside the circle does not change, with no other fold or branch point between
-    it and (a, b) and the same count at every Floquet point from it to the nearer end of (a, b).
-    A truncated HB turns where its Jacobian is singular, while the Floquet multiplier of its
-    orbits reaches +1 beside it (the pd_window rotor's period-2 branch, H = 5: the turn at
-    6152.115 rpm with μ = 0.9963; the real multiplier 1.0186, 0.99993, 0.9963, 0.982 at the
-    points either side, one crossing). None if there is no such fold."""
+def _folds_of(found, idx, count, folds, bps, a: int, b: int) -> list[int]:
+    """Positions in ``found`` of the folds that a real multiplier crossing +1 between the
+    Floquet points a < b, with no turn of its own, may belong to: folds across which the count
+    of multipliers outside the circle does not change, with no other fold or branch point
+    between them and (a, b) and the same count at every Floquet point from the fold to the
+    nearer end of (a, b). A truncated HB turns where its Jacobian is singular, while the
+    Floquet multiplier of its orbits reaches +1 beside it (the pd_window rotor's period-2
+    branch, H = 5: the turn at 6152.115 rpm with μ = 0.9963; the real multiplier 1.0186,
+    0.99993, 0.9963, 0.982 at the points either side, one crossing)."""
+    out = []
     for k, f in enumerate(found):
         if f.kind != FOLD or f.unstable[0] != f.unstable[1] or f.note:
             continue
@@ -284,8 +293,8 @@ def _fold_of(found, idx, count, folds, bps, a: int, b: int):
         pts = [i for i in idx if f.index - 1 <= i <= a] if f.index <= a else [
             i for i in idx if b <= i <= f.index + 1]  # fmt: skip
         if len({count[i] for i in pts}) == 1:
-            return k, f
-    return None
+            out.append(k)
+    return out
 
 
 def _branch_point(S: Scaled, ya, yb, settings: Settings) -> tuple[np.ndarray, str]:

@@ -128,3 +128,29 @@ def test_a_torus_start_that_the_torus_basis_cannot_hold_says_so(rotor):
     x0, w0, _ = torus_start(TorusBalance(system, 7), hb, model, b.state, b.speed, b.multiplier)
     assert abs(x0[-1] - b.secondary_frequency) < 1e-3 * b.secondary_frequency
     assert abs(w0 - b.speed) < 1e-3 * b.speed
+
+
+def test_the_nearest_floquet_crossing_goes_to_the_fold():
+    """studies/both_support1_hb.yaml, k_bnl = 1e15, μ = 2.976e-5 (H = 3): the main branch
+    turns at 2551.095 rpm (Floquet |μ| = 0.9961 there) and Floquet's real multiplier crosses +1
+    at 2551.070 rpm, 0.025 rpm before the turn; another crossing, at 2447.8 rpm, lies 103 rpm
+    away on the same leg. The first version of the pairing took the first eligible crossing
+    (2447.8) and left a "branch point" at 2551.07 next to the fold; the fold takes the nearest
+    one, and the other is left as it was reported before (a branch point at 2447.8 rpm)."""
+    from rotordesign.model.assembly import assemble, rotor_system
+    from rotordesign.model.yaml_io import load_model
+
+    paper = Path(__file__).parents[1] / "studies" / "paper_rotor.yaml"
+    sfd = {"mu": 2.976e-5, "R": 0.025, "L": 0.005, "C": 5.52e-5}
+    model = load_model(paper, {"supports.support1.sfd": sfd, "supports.support1.k_bnl": 1e15})
+    rotor = assemble(model)
+    system = rotor_system(model, rotor)
+    locs = {"support1": rotor.placement(rotor.location("support1"))}
+    settings = Settings(step=0.01, step_max=0.05, max_dlam=25 / 3000)
+    res = frc(system, (2000 / RPM, 5000 / RPM), locs, 3, None, settings, "segments", 0.995,
+              crossing=False)  # fmt: skip
+    near = [b for b in res.bifurcations if abs(b.speed * RPM - 2551.08) < 0.5]
+    assert [b.kind for b in near] == [FOLD], [(b.kind, b.speed * RPM) for b in near]
+    assert "2551.070 rpm" in near[0].note and abs(near[0].unstable[1] - near[0].unstable[0]) == 1
+    assert any(b.kind == BRANCH_POINT and abs(b.speed * RPM - 2447.8) < 0.1
+               for b in res.bifurcations)  # fmt: skip
