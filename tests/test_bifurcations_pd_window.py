@@ -154,3 +154,32 @@ def test_the_nearest_floquet_crossing_goes_to_the_fold():
     assert "2551.070 rpm" in near[0].note and abs(near[0].unstable[1] - near[0].unstable[0]) == 1
     assert any(b.kind == BRANCH_POINT and abs(b.speed * RPM - 2447.8) < 0.1
                for b in res.bifurcations)  # fmt: skip
+
+
+def test_a_torus_basis_smaller_than_the_periodic_one_is_warned_about(rotor):
+    """The same Neimark–Sacker point (H = 7): harmonics 6–7 carry 0.75 % of its orbit (the
+    L2 share of its dynamic coefficients, computed here independently from the state), which
+    torus_harmonics 5 leaves out. That torus differs from the torus_harmonics 7 one (it runs
+    down from the point and stops at 6908 rpm; the converged one runs up to 7100 rpm), and
+    nothing said so: the analysis now warns, naming the harmonics and the setting; with 7 it
+    does not."""
+    from rotordesign.analyses.hb_bifurcations import BranchSearch, extend
+
+    system, locs = rotor
+    rng = (6700 / RPM, 7100 / RPM)
+    settings = Settings(max_dlam=25 / 400)
+    hb = HarmonicBalance(system, 7)
+    one = frc(system, rng, locs, 7, None, settings, "segments", 0.95, hb=hb)
+    (ns,) = [b for b in one.bifurcations if b.kind == NEIMARK_SACKER]
+    coef = ns.state.reshape(15, hb.k)  # mean, then cos/sin of harmonics 1…7
+    share = np.linalg.norm(coef[11:]) / np.linalg.norm(coef[1:])
+    assert 5e-3 < share < 1e-2
+    five, _ = extend(hb, one, rng, locs, settings, "segments", 0.95,
+                     BranchSearch(False, True, 5, False))  # fmt: skip
+    seven, _ = extend(hb, one, rng, locs, settings, "segments", 0.95,
+                      BranchSearch(False, True, 7, False))  # fmt: skip
+    (warning,) = [w for w in five.warnings if w.startswith("torus from 6938.8 rpm")]
+    assert f"harmonics 6–7 carry {100 * share:.2g} %" in warning
+    assert "set torus_harmonics ≥ 7" in warning
+    assert not [w for w in seven.warnings if "torus_harmonics" in w]
+    assert max(five.quasiperiodic[0].speeds) < ns.speed < max(seven.quasiperiodic[0].speeds)

@@ -22,6 +22,7 @@ from rotordesign.bifurcations import NEIMARK_SACKER
 from rotordesign.bifurcations import write_csv as write_bifurcations
 from rotordesign.hb.frc import FRC, with_isolas, write_csv
 from rotordesign.hb.torus_branch import write_csv as write_torus
+from rotordesign.hb.truncation import HARMONIC_TOL
 from rotordesign.units import RPM
 
 
@@ -39,6 +40,7 @@ class BranchSearch:
     torus_harmonics: int = 3
     isolas: bool = True  # HB solves from scaled states at five speeds (rotordesign.hb.isolas)
     isola_time_runs: bool = False  # ... and time runs from the scaled orbits (slow)
+    harmonic_tol: float = HARMONIC_TOL  # share of a torus start's orbit the torus basis may drop
 
 
 def extend(hb, result: FRC, speed_range, locations, settings, stability, eps_limit,
@@ -90,9 +92,31 @@ def extend(hb, result: FRC, speed_range, locations, settings, stability, eps_lim
                 mine.append(t)
                 if t.status not in ("COMPLETED", "STOPPED"):
                     failed.append(f"torus from {b.speed * RPM:.1f} rpm: {t.message}")
+                    continue
+                H, HT = hb.n_harmonics, search.torus_harmonics
+                if (cut := torus_truncation(hb, b.state, HT)) > search.harmonic_tol:
+                    failed.append(
+                        f"torus from {b.speed * RPM:.1f} rpm: harmonics {HT + 1}–{H} carry "
+                        f"{100 * cut:.2g} % of the periodic orbit there (at the nonlinear "
+                        f"coordinates), and the torus basis |j| + |l| ≤ {HT} (torus_harmonics) "
+                        "leaves them out, so this torus is one of a coarser model than the "
+                        f"periodic branch it starts from; set torus_harmonics ≥ {H} to check its "
+                        "range, radii and second frequency"
+                    )
     failed += not_located(result)
     result = replace(result, quasiperiodic=tuple(tori), warnings=result.warnings + tuple(failed))
     return result, report
+
+
+def torus_truncation(hb, x: np.ndarray, torus_harmonics: int) -> float:
+    """The share of a periodic orbit's dynamic part, at the nonlinear coordinates, in the
+    harmonics above ``torus_harmonics``: √(Σ_{h>H_T} |X_h|²) / √(Σ_{h≥1} |X_h|²) over its HB
+    coefficients ``x`` (:mod:`rotordesign.hb.fourier` layout). The torus HB's basis
+    |j| + |l| ≤ H_T holds the periodic part (l = 0) up to harmonic H_T only, so a torus started
+    from an orbit with more leaves that share out."""
+    dynamic = np.reshape(x, (-1, hb.k))[1:]  # rows cos 1, sin 1, cos 2, …
+    total = float(np.linalg.norm(dynamic))
+    return float(np.linalg.norm(dynamic[2 * torus_harmonics :])) / total if total else 0.0
 
 
 def not_located(result: FRC) -> list[str]:

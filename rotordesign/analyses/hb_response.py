@@ -128,7 +128,7 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
     )  # fmt: skip
     search = bifurcation_outputs.BranchSearch(
         options.subharmonic, options.quasiperiodic, options.torus_harmonics, options.isolas,
-        options.isola_time_runs,
+        options.isola_time_runs, options.harmonic_tol,
     )  # fmt: skip
     result, isola_search = bifurcation_outputs.extend(
         hb, result, (lo, hi), locs, settings, options.stability, options.eps_limit, search

@@ -92,7 +92,7 @@ def hb_sections(system, hb_options, speed_range, placements: dict, progress, kin
     result = frc(system, speed_range, placements, o.n_harmonics, o.n_time or None, settings,
                  o.stability, o.eps_limit, crossing=o.crossing, hb=hb)  # fmt: skip
     search = hb_bifurcations.BranchSearch(o.subharmonic, o.quasiperiodic, o.torus_harmonics,
-                                          o.isolas, o.isola_time_runs)  # fmt: skip
+                                          o.isolas, o.isola_time_runs, o.harmonic_tol)  # fmt: skip
     result, report = hb_bifurcations.extend(hb, result, speed_range, placements, settings,
                                        o.stability, o.eps_limit, search)  # fmt: skip
     all_branches = hb_bifurcations.branches(result)
