@@ -77,6 +77,10 @@ class Bifurcation:
     # why it is not located exactly (a branch point whose search failed: where and why, and
     # what is reported instead); empty when it is
     note: str = ""
+    # a fold that owns a Floquet crossing of +1 beside it (see the module docstring): the index
+    # of the point after that crossing (it lies between points crossing − 1 and crossing); the
+    # points between it and the fold carry the stability of the crossing's far side; −1: none
+    crossing: int = -1
 
     @property
     def rotation(self) -> float:
@@ -120,6 +124,15 @@ class Bifurcation:
             "unstable_after": self.unstable[1],
             **({"note": self.note} if self.note else {}),
         }
+
+
+UNSEEN_BY_HB = (
+    "Floquet's real multiplier crosses +1 here, but the HB branch has no branch point (det "
+    "[J; tᵀ] keeps its sign) and no turn next to it, so no crossing branch is traced: either the "
+    "truncation of the orbit that Floquet linearises about (more harmonics move it; then the "
+    "stability labels on one side are not converged) or two branch points the sign test cannot "
+    "tell apart; check with more harmonics"
+)
 
 
 def kind_of(mu: complex) -> str:
@@ -242,8 +255,8 @@ def find_bifurcations(
         if n not in owner and k not in owner.values():
             owner[n] = k
     for n, (yy, mu, hi, unstable, _, _) in enumerate(unpaired):
-        if n not in owner:
-            add(BRANCH_POINT, yy, mu, hi, unstable)
+        if n not in owner:  # Floquet's alone: the HB branch has neither turn nor branch point
+            add(BRANCH_POINT, yy, mu, hi, unstable, UNSEEN_BY_HB)
             continue
         f, at = found[owner[n]], S.split(yy)[1]
         found[owner[n]] = replace(
@@ -252,9 +265,13 @@ def find_bifurcations(
             note=(
                 f"Floquet's multiplier crosses +1 at {at * RPM:.3f} rpm, "
                 f"{abs(at - f.speed) * RPM:.3g} rpm from this HB turn (|μ| = "
-                f"{abs(f.multiplier):.5f} here), with no turn or crossing between: one fold; "
-                "the offset is the HB's truncation (more harmonics close it)"
+                f"{abs(f.multiplier):.5f} here), with no turn or crossing between: one fold, "
+                "where the stability changes (a real multiplier reaches +1 only where the "
+                "periodic orbit's Jacobian is singular, here at the turn); the offset is the "
+                "truncation of the orbit that Floquet linearises about (more harmonics close it), "
+                "and the points between are labelled as on the crossing's far side"
             ),
+            crossing=hi,
         )
     return tuple(sorted(found, key=lambda f: (f.index, f.kind != FOLD)))
 

@@ -120,8 +120,9 @@ def torus_truncation(hb, x: np.ndarray, torus_harmonics: int) -> float:
 
 
 def not_located(result: FRC) -> list[str]:
-    """A warning per bifurcation of any branch that could not be located exactly (its note:
-    where the search failed, why, and what is reported instead)."""
+    """A warning per bifurcation of any branch that carries a note: one not located exactly
+    (where the search failed, why, and what is reported instead), a fold that owns a Floquet
+    crossing beside it, a crossing the HB branch does not show."""
     return [f"{label}: {b.kind} at {b.speed * RPM:.1f} rpm: {b.note}"
             for label, c in branches(result) for b in c.bifurcations
             if getattr(b, "note", "")]  # fmt: skip

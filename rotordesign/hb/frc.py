@@ -309,6 +309,7 @@ def _describe(hb, branch: Branch, names, blocks, P, seen, hb_st, stability, x_sc
         return tuple(orbit_amplitude(ph[:, a:b]) for a, b in zip(cols[:-1], cols[1:], strict=True))
 
     bifurcations = find_bifurcations(hb, hb_st, branch, floquet, x_scale, settings, amplitudes_at)
+    stable = _moved_to_folds(stable, bifurcations)
     primary = amps[:, 0] if names else np.zeros(n)
     folds = tuple(
         FoldPoint(
@@ -347,6 +348,26 @@ def _describe(hb, branch: Branch, names, blocks, P, seen, hb_st, stability, x_sc
         sampling, tuple(warnings), brackets, (), means, eps_mean, *truncation,
         bifurcations=bifurcations, period=getattr(hb, "divisor", 1),
     )  # fmt: skip
+
+
+def _moved_to_folds(stable: np.ndarray, bifurcations) -> np.ndarray:
+    """The stable labels with each fold's owned Floquet crossing (``Bifurcation.crossing``)
+    moved to the fold: the points between the crossing and the fold take the stability of the
+    crossing's far side. Floquet about a truncated orbit can put the crossing off the turn (the
+    ``Bifurcation`` note says why it belongs there): 133 rpm before it on a Jeffcott-like rotor
+    at H = 3, which left the upper branch unstable over the last 133 rpm below its fold, no jump
+    up and no bistable band, where Newmark and H = 9 keep it stable up to the fold."""
+    from rotordesign.bifurcations import FOLD
+
+    out = stable.copy()
+    for b in bifurcations:
+        if b.kind != FOLD or b.crossing < 0:
+            continue
+        if b.crossing <= b.index:  # crossing, then the fold: the points between as before it
+            out[b.crossing : b.index] = b.unstable[0] == 0
+        else:  # the fold, then the crossing: the points between as after it
+            out[b.index + 1 : b.crossing] = b.unstable[1] == 0
+    return out
 
 
 def refine_peak(
