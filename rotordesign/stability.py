@@ -497,13 +497,28 @@ def point_stability(
         phi_n, phi_2n, phi_4n = monodromy_levels(hb, x, speed, n, 3)
         mu1 = _multipliers((4 * phi_2n - phi_n) / 3, speed)
         mu2 = _multipliers((4 * phi_4n - phi_2n) / 3, speed)
-        change = np.abs(mu2[:, None] - mu1[None, :]).min(axis=1)
+        change = _matched_change(mu2, mu1)
         margin = np.abs(np.abs(mu2) - (1 + tol))
         outside = np.sum(np.abs(mu2) >= 1 + tol)
         certain = np.all(margin > change) and outside == np.sum(np.abs(mu1) >= 1 + tol)
         if certain or 4 * n >= n_max:
             return PointStability(mu2, n, tol)
         n *= 2
+
+
+def _matched_change(mu2: np.ndarray, mu1: np.ndarray) -> np.ndarray:
+    """|μ₂ − μ₁| of each multiplier of μ₂ and its own counterpart in μ₁, the pairs matched one to
+    one (least total distance): by nearest neighbour, two of μ₂ could claim one of μ₁ and an
+    unresolved multiplier look converged (a 92-DOF rotor at H = 3: the critical real multiplier
+    0.9796 at 32/64 steps sat next to a pair 0.982 at 16/32 and passed as certain, while it is
+    1.0256 converged)."""
+    from scipy.optimize import linear_sum_assignment
+
+    d = np.abs(mu2[:, None] - mu1[None, :])
+    rows, cols = linear_sum_assignment(d)
+    out = np.empty(mu2.size)
+    out[rows] = d[rows, cols]
+    return out
 
 
 def stable_point(

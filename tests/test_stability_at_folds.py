@@ -88,3 +88,32 @@ def test_rotor_upper_branch_stays_stable_up_to_its_fold_at_h3():
     x9[:7] = x3
     x9 = hb9.solve(result.speeds[i], x9.ravel())
     assert point_stability(floquet_model(hb9, 5600 / RPM), x9, result.speeds[i]).n_unstable == 0
+
+
+def test_point_stability_of_the_full_model_refines_an_unresolved_multiplier():
+    """The same rotor and orbit (upper branch, 5400 rpm, H = 3), Floquet on the full 92-DOF
+    model: at 16/32 and 32/64 steps the critical real multiplier is unresolved (0.98, 0.9796)
+    and, matched by nearest neighbour to a pair at 0.982, it looked converged: "stable". The
+    reference: the Richardson estimate at 256/512 steps, 1.0256 (the reduced model of frc
+    gives 1.0262 at 32/64 and 1.0256 at 256/512)."""
+    from rotordesign.hb import HarmonicBalance
+    from rotordesign.model.assembly import assemble, rotor_system
+    from rotordesign.model.yaml_io import load_model
+    from rotordesign.stability import floquet_multipliers, point_stability
+
+    over = {"supports.right.k_bnl": 1.0e16, "unbalance.u1.me": 1.5e-4}
+    model = load_model(DATA / "good/jeffcott_sfd_cubic_rotor.yaml", over)
+    rotor = assemble(model)
+    system = rotor_system(model, rotor)
+    hb = HarmonicBalance(system, 3)
+    P = rotor.support_placement("left")
+    result = frc(system, (4900 / RPM, 5500 / RPM), {"left": P}, n_harmonics=3, hb=hb)
+    w, amp = 5400 / RPM, result.amplitude("left")
+    s = result.speeds
+    i = max((j for j in range(len(s) - 1) if (s[j] - w) * (s[j + 1] - w) <= 0), key=amp.__getitem__)
+    x = hb.solve(w, result.states[i])
+    reference = np.abs(floquet_multipliers(hb, x, w, 256, richardson=True)).max()
+    assert 1.02 < reference < 1.03
+    ps = point_stability(hb, x, w)
+    assert ps.n_unstable == 1
+    assert abs(np.abs(ps.multipliers).max() - reference) < 2e-3
