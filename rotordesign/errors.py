@@ -30,9 +30,17 @@ def join(path: str, key: str | int) -> str:
 
 def unknown_key(key: object, allowed) -> str:
     """Reason for an unknown key: the allowed ones, and the likely intended one."""
+    allowed = sorted(allowed)
+    return f"unknown key (allowed: {', '.join(allowed) or 'none'}){did_you_mean(key, allowed)}"
+
+
+def did_you_mean(key: object, allowed) -> str:
+    """'; did you mean 'X'?' for the allowed key that ``key`` most likely meant, else ''. The
+    case is ignored first (``c`` for the clearance ``C``: difflib rates the pair 0), then
+    difflib's closest match of the lower-cased names."""
     import difflib
 
-    allowed = sorted(allowed)
-    close = difflib.get_close_matches(str(key), allowed, n=1, cutoff=0.6)
-    hint = f"; did you mean {close[0]!r}?" if close else ""
-    return f"unknown key (allowed: {', '.join(allowed) or 'none'}){hint}"
+    by_lower = {str(a).lower(): str(a) for a in allowed}
+    k = str(key).lower()
+    close = [k] if k in by_lower else difflib.get_close_matches(k, list(by_lower), 1, 0.6)
+    return f"; did you mean {by_lower[close[0]]!r}?" if close else ""

@@ -75,6 +75,9 @@ BAD_MODELS = {
     "not_a_mapping": ("", "must be a mapping"),
     # issue 13: the corpus grown to every field the loader checks (one defect per file)
     "mesh_too_fine": ("mesh.max_element_length", "gives 2e+07 elements over the 1 m shaft"),
+    # a new user's slips: the shaft in mm blamed the mesh; a key in the wrong case had no hint
+    "shaft_length_mm": ("shaft[0].length", "600 m makes a 600 m shaft (2e+04 elements"),
+    "sfd_lowercase_clearance": ("supports.s1.sfd.c", "did you mean 'C'?"),
     "support_name_with_dot": ("supports.s.1", "not a usable name"),
     "mass_name_digits": ("masses.1", "not only digits"),
     "top_key_with_newline": ("['mesh\\n']", "did you mean 'mesh'?"),

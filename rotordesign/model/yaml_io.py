@@ -9,13 +9,12 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-import difflib
 import math
 import re
 from pathlib import Path
 from typing import Any, Literal
 
-from rotordesign.errors import InputError, join, unknown_key
+from rotordesign.errors import InputError, did_you_mean, join, unknown_key
 from rotordesign.model import rest as at_rest
 from rotordesign.model import yaml_loads
 from rotordesign.model.config import (
@@ -32,6 +31,7 @@ from rotordesign.model.config import (
     Support,
     Unbalance,
 )
+from rotordesign.model.plausibility import SHAFT_LENGTH
 from rotordesign.strict_yaml import read_yaml
 from rotordesign.typed_mapping import convert, from_mapping
 from rotordesign.units import RPM
@@ -110,8 +110,7 @@ def with_value(data: Any, dotted: str, value: Any, file: str, label: str) -> Any
         elif isinstance(target, dict):
             if not last and key not in target:
                 have = ", ".join(map(str, target)) or "nothing"
-                close = difflib.get_close_matches(str(key), list(map(str, target)), 1, 0.6)
-                hint = f"; did you mean {close[0]!r}?" if close else ""
+                hint = did_you_mean(key, target)
                 raise InputError(file, label, f"no key {key!r} here (have: {have}){hint}")
             new = dict(target)
         else:
@@ -156,6 +155,13 @@ def model_from_mapping(data: Any, source: str) -> RotorModel:
     length = sum(s.length for s in sections)
     _check_tubes(sections, sleeves, beam, length, f)
     n_elements = sum(math.ceil(s.length / mesh.max_element_length) for s in sections)
+    if n_elements > MAX_ELEMENTS and length > SHAFT_LENGTH:  # the shaft in mm, not the mesh
+        i = max(range(len(sections)), key=lambda j: sections[j].length)
+        raise InputError(
+            f, join(join("shaft", i), "length"), f"{sections[i].length:g} m makes a {length:g} m "
+            f"shaft ({n_elements:.3g} elements of at most {mesh.max_element_length:g} m; at most "
+            f"{MAX_ELEMENTS}): mm instead of m?"
+        )  # fmt: skip
     if n_elements > MAX_ELEMENTS:  # a slip (mm for m) would otherwise hang the assembly
         raise InputError(
             f, "mesh.max_element_length", f"{mesh.max_element_length:g} m gives {n_elements:.3g} "

@@ -1,0 +1,5 @@
+name: bad
+material: {E: 2.1e11, rho: 7850}
+shaft: [{length: 1.0, outer_radius: 0.02}]
+supports:
+  s1: {position: 0.0, k_b: 1.0e6, sfd: {mu: 0.02, R: 0.025, L: 0.005, c: 5.0e-5}}
