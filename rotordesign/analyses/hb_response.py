@@ -183,11 +183,16 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
             f"{c['message']}): stable peak {peak or 'none'}"
         )
     trunc = summary["harmonic_truncation"]
-    ctx.progress(f"hb: H = {options.n_harmonics}: neglected harmonics ≤ {trunc['share']:.2%} of "
-                 f"the orbit (at {trunc['rpm']:.0f} rpm)"
-                 + ("" if trunc["check"] is None else
-                    f"; H = {trunc['check']['n_harmonics']} there changes the amplitude by "
-                    f"{trunc['check']['amplitude_change']:.2%}"))  # fmt: skip
+    # the share is a first-order estimate that only picks where to check (near a fold it can
+    # exceed 100 % while H + 2 changes little): say so, and what the check found
+    check = trunc["check"]
+    ctx.progress(f"hb: H = {options.n_harmonics}: the neglected harmonics estimated (to first "
+                 f"order) at {trunc['share']:.2%} of the orbit, largest at {trunc['rpm']:.0f} rpm"
+                 + ("" if check is None else
+                    f"; solved there with H = {check['n_harmonics']}, the amplitude changes by "
+                    f"{check['amplitude_change']:.2%}"
+                    + (" (within harmonic_tol)" if max(check["amplitude_change"],
+                       check["mean_change"]) <= options.harmonic_tol else "")))  # fmt: skip
     for warning in result.warnings:
         ctx.progress(f"hb: WARNING {warning}")
     return summary
