@@ -284,6 +284,32 @@ def test_every_committed_study_is_plausible():
     assert [w for s in studies for w in study_warnings(load_study(s))] == []
 
 
+def test_speeds_typed_in_hz_are_warned_about(tmp_path, capsys):
+    """A new user's hb study over 40–100 "rpm" (meant: Hz) ran to nanometre orbits without a
+    word; now `check` warns, naming the field and the ×60 reading. Reference: the rotor's first
+    natural frequency at rest from the modal analysis (30.6 Hz for this rotor): a range below
+    1/20 of it warns, one at 3/25 of it does not."""
+    from rotordesign.analyses.modal import natural_frequencies
+    from rotordesign.model.yaml_io import load_model
+
+    model = GOOD / "small_rotor.yaml"
+    f1 = natural_frequencies(load_model(model), 0.0, n_modes=1)[0].undamped_hz
+    slow = 60 * f1 / 25  # below 1/20 of it, in rpm
+    (tmp_path / "s.yaml").write_text(
+        f"study: s\nmodel: {model}\nanalysis: {{type: hb, speed_range_rpm: [10, {slow:.6g}]}}\n"
+    )
+    fine = 3 * slow
+    (tmp_path / "ok.yaml").write_text(
+        f"study: ok\nmodel: {model}\nanalysis: {{type: hb, speed_range_rpm: [10, {fine:.6g}]}}\n"
+    )
+    assert main(["check", str(tmp_path / "s.yaml")]) == 0
+    err = capsys.readouterr().err
+    assert "analysis.speed_range_rpm: every speed is at most" in err and "Hz instead of rpm?" in err
+    assert f"({f1:.4g} Hz" in err
+    assert main(["check", str(tmp_path / "ok.yaml")]) == 0
+    assert "Hz instead of rpm" not in capsys.readouterr().err
+
+
 def test_run_prints_the_warnings_before_any_case(tmp_path, capsys):
     (tmp_path / "m.yaml").write_text((SUSPICIOUS / "stiffness_in_N_per_mm.yaml").read_text())
     (tmp_path / "s.yaml").write_text(

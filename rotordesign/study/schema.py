@@ -193,9 +193,51 @@ def study_warnings(study: Study, limit: int = 10) -> list[str]:
         for line in plausibility_warnings(case.model, study.model_data):
             if line not in seen and line + f" (grid case {case.case_id})" not in seen:
                 seen[line + (f" (grid case {case.case_id})" if case.values else "")] = None
-    lines = list(seen)
+    lines = list(seen) + speed_unit_warnings(study)
     more = [f"... and {len(lines) - limit} more warnings"] if len(lines) > limit else []
     return out + lines[:limit] + more
+
+
+SLOW_ROLL = 20  # an analysis whose every speed is below 1/SLOW_ROLL of the first natural frequency
+SPEED_FIELDS = ("speed_range_rpm", "speeds_rpm", "operating_range_rpm", "critical_range_rpm",
+                "orbit_speeds_rpm")  # fmt: skip
+
+
+def speed_unit_warnings(study: Study) -> list[str]:
+    """A warning per analysis speed field (:data:`SPEED_FIELDS`) whose largest value over the
+    cases lies below 1/20 of the rotor's first natural frequency at rest: speeds in Hz (the range
+    40–100 for 2400–6000 rpm gives nanometre orbits and no error). A warning, not an error:
+    slow-roll runs are legitimate, just rare."""
+    import numpy as np
+
+    from rotordesign.analyses.modal import natural_frequencies
+
+    top: dict[str, float] = {}
+    for options in [study.options] + [c.options for c in study.cases]:
+        if not dataclasses.is_dataclass(options):
+            continue
+        for f in dataclasses.fields(options):
+            value = getattr(options, f.name)
+            if f.name in SPEED_FIELDS and value is not None:
+                values = np.ravel(np.asarray(value, dtype=float))
+                if values.size:
+                    top[f.name] = max(top.get(f.name, 0.0), float(values.max()))
+    if not top:
+        return []
+    try:
+        modes = natural_frequencies(study.model, 0.0, n_modes=1)
+    except Exception:  # noqa: BLE001 — a warning only: a model modal cannot solve says so elsewhere
+        return []
+    if not modes:
+        return []
+    f1 = modes[0].undamped_hz
+    return [
+        f"{study.source}: analysis.{name}: every speed is at most {rpm:g} rpm, below 1/{SLOW_ROLL} "
+        f"of the rotor's first natural frequency at rest ({f1:.4g} Hz = {60 * f1:.4g} rpm): Hz "
+        f"instead of rpm? (× 60: up to {60 * rpm:g} rpm)"
+        for name, rpm in top.items()
+        if 0 < rpm < 60 * f1 / SLOW_ROLL
+    ]
 
 
 def expand_grid(grid: Any, file: str) -> list[tuple[str, dict[str, Any]]]:
