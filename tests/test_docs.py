@@ -24,3 +24,21 @@ def test_readme_scripting_example_runs(monkeypatch, capsys):
     speeds = [float(v) for v in first.strip("[]").split(",")]
     for ours, paper in zip(speeds, (2071.14, 3929.41, 4587.68), strict=True):
         assert abs(ours / paper - 1) < 0.01
+
+
+def test_every_analysis_option_says_what_it_means():
+    """A new user found docs/analyses.md listing key, type and default only; each option now
+    carries its meaning from its comment in the Options class (the catalogue's meaning column),
+    and an option added without one fails here."""
+    import dataclasses
+
+    from rotordesign.analyses import ANALYSES, get_analysis
+    from rotordesign.analyses.catalogue import field_notes
+
+    missing = [
+        f"{name}.{f.name}"
+        for name in ANALYSES
+        for f in dataclasses.fields(get_analysis(name).Options)
+        if not field_notes(get_analysis(name).Options).get(f.name)
+    ]
+    assert missing == []

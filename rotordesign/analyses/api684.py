@@ -43,7 +43,7 @@ from rotordesign.units import RPM
 class Options:
     operating_range_rpm: tuple[float, float]  # (minimum operating speed, max continuous speed)
     speed_range_rpm: tuple[float, float] | None = None  # response range; None: 0.5 Nmin–1.5 Nmc
-    n_speeds: int = 601
+    n_speeds: int = 601  # speeds of the linear response over speed_range_rpm
     response: str = "auto"  # linear | hb | both | auto (both with SFD/cubic elements, else linear)
     linearise: bool = False  # linear: SFD/cubic linearised about the rest state (not left out)
     unbalance: str = "api"  # api: the test unbalance at the model's unbalance positions | model
@@ -52,9 +52,9 @@ class Options:
     load_supports: tuple[str, ...] = ()  # journals whose static loads make W (empty: all)
     min_peak_fraction: float = 0.05  # peaks below this fraction of the largest are not judged
     n_harmonics: int = 1  # HB
-    n_time: int = 0
-    eps_limit: float = 0.95
-    max_step_rpm: float = 10.0
+    n_time: int = 0  # HB: AFT samples per period; 0: 8H + 8
+    eps_limit: float = 0.95  # HB: stop the branch where an SFD's ε exceeds this
+    max_step_rpm: float = 10.0  # HB: speed resolution of the branch
 
     def __post_init__(self) -> None:
         lo, hi = self.operating_range_rpm

@@ -32,10 +32,10 @@ from rotordesign.units import RPM
 
 @dataclass(frozen=True)
 class Options:
-    speed_range_rpm: tuple[float, float] = (0.0, 6000.0)  # Campbell diagram
-    n_speeds: int = 101
+    speed_range_rpm: tuple[float, float] = (0.0, 6000.0)  # the Campbell diagram's speeds [rpm]
+    n_speeds: int = 101  # speeds of the diagram, uniformly spaced over speed_range_rpm
     n_modes: int = 8  # branches drawn (forward and backward count separately)
-    n_critical: int = 3
+    n_critical: int = 3  # forward critical speeds found (1× crossings), lowest first
     critical_range_rpm: tuple[float, float] | None = None  # default: speed_range_rpm
     damped_critical: bool = True  # damped branch crossings (brentq); False: undamped 1× roots
     shape_points: int = 201  # points along the shaft for the mode-shape lines

@@ -5,7 +5,12 @@ docs/analyses.md is this module's output; a test keeps the two equal.
 
 from __future__ import annotations
 
+import ast
 import dataclasses
+import inspect
+import io
+import textwrap
+import tokenize
 import typing
 
 from rotordesign.analyses import ANALYSES, get_analysis
@@ -14,6 +19,31 @@ from rotordesign.analyses import ANALYSES, get_analysis
 def _type_name(tp) -> str:
     text = getattr(tp, "__name__", None) if typing.get_origin(tp) is None else None
     return (text or str(tp).replace("typing.", "")).replace("|", "\\|")  # inside a table
+
+
+def field_notes(cls) -> dict[str, str]:
+    """{field: its comment in the source}: the comment lines just above a field and the comment
+    at the end of its line, joined (the Options classes document their fields that way; the
+    catalogue's meaning column reads them, so the docs cannot drift from the code)."""
+    notes: dict[str, str] = {}
+    for c in reversed(cls.__mro__):  # a subclass's comment wins
+        if not dataclasses.is_dataclass(c):
+            continue
+        lines = textwrap.dedent(inspect.getsource(c)).splitlines()
+        for node in ast.parse("\n".join(lines)).body[0].body:
+            if not (isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name)):
+                continue
+            above, j = [], node.lineno - 2
+            while j >= 0 and lines[j].lstrip().startswith("#"):
+                above.insert(0, lines[j].strip()[1:].strip())
+                j -= 1
+            code = "\n".join(lines[node.lineno - 1 : node.end_lineno]) + "\n"
+            tokens = tokenize.generate_tokens(io.StringIO(code).readline)
+            tail = [t.string[1:].strip() for t in tokens if t.type == tokenize.COMMENT]
+            text = " ".join(x for x in above + tail if not x.startswith(("fmt:", "noqa")))
+            if text or node.target.id not in notes:
+                notes[node.target.id] = text
+    return notes
 
 
 def catalogue() -> str:
@@ -26,8 +56,10 @@ def catalogue() -> str:
     for name in ANALYSES:
         module = get_analysis(name)
         doc = " ".join((module.__doc__ or "").strip().split("\n\n")[0].split())
-        lines += ["", f"## `{name}`", "", doc, "", "| key | type | default |", "|---|---|---|"]
+        lines += ["", f"## `{name}`", "", doc, "", "| key | type | default | meaning |",
+                  "|---|---|---|---|"]  # fmt: skip
         hints = typing.get_type_hints(module.Options)
+        notes = field_notes(module.Options)
         for f in dataclasses.fields(module.Options):
             if f.default is not dataclasses.MISSING:
                 default = f"`{f.default!r}`"
@@ -35,7 +67,8 @@ def catalogue() -> str:
                 default = f"`{f.default_factory()!r}`"
             else:
                 default = "required"
-            lines.append(f"| `{f.name}` | `{_type_name(hints[f.name])}` | {default} |")
+            meaning = notes.get(f.name, "").replace("|", "\\|")
+            lines.append(f"| `{f.name}` | `{_type_name(hints[f.name])}` | {default} | {meaning} |")
     return "\n".join(lines) + "\n"
 
 

@@ -38,10 +38,10 @@ class Options:
     param_end: float = 8.0e-5  # continue from the model's value towards this one
     fold: int = 0  # which fold of the starting FRC to continue (0: lowest arclength)
     check_values: tuple[float, ...] = ()  # parameter values where an FRC checks the curve
-    speed_range_rpm: tuple[float, float] = (2000.0, 5000.0)
+    speed_range_rpm: tuple[float, float] = (2000.0, 5000.0)  # of the starting FRC [rpm]
     n_harmonics: int = 1  # plus the static term
     n_time: int = 0  # AFT samples per period; 0: 8H + 8
-    eps_limit: float = 0.97
+    eps_limit: float = 0.97  # stop the FRC and the fold curve where an SFD's ε exceeds this
     max_step_rpm: float = 10.0  # FRC speed resolution
     curve_step_max: float = 0.02  # fold curve: largest arclength step (parameter range = 1)
 

@@ -38,13 +38,13 @@ class BranchIncomplete(RuntimeError):
 
 @dataclass(frozen=True)
 class Options:
-    speed_range_rpm: tuple[float, float] = (2000.0, 5000.0)
+    speed_range_rpm: tuple[float, float] = (2000.0, 5000.0)  # [rpm], increasing
     n_harmonics: int = 3  # plus the static term
     n_time: int = 0  # AFT samples per period; 0: 8H + 8
     stability: str = "segments"  # all | segments | none (not evaluated: peaks over all points)
     eps_limit: float = 0.95  # stop the branch where an SFD's ε exceeds this
     step: float = 0.01  # initial arclength step (scaled: the speed range is 1)
-    step_max: float = 0.05
+    step_max: float = 0.05  # largest arclength step (scaled)
     max_step_rpm: float = 25.0  # speed resolution: no step longer than this in speed
     crossing: bool = True  # trace the branches crossing the FRC at its branch points
     orbit_speeds_rpm: tuple[float, ...] = ()  # draw every periodic solution's orbit at these

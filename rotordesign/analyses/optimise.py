@@ -50,7 +50,7 @@ class Variable:
 
 @dataclass(frozen=True)
 class Options:
-    variables: tuple[Variable, ...] = ()
+    variables: tuple[Variable, ...] = ()  # each {name: model path, lower, upper, initial}
     # outputs minimised together (amplitude_<node>, force_<support>, eps_<support>): the largest
     # of their peaks over the baseline's; empty: the amplitude at objective_nodes
     objective: tuple[str, ...] = ()
@@ -59,23 +59,25 @@ class Options:
     # peak among them (outputs of one kind: minimise the largest force any support passes on)
     normalise: Literal["each", "largest"] = "each"
     limits: dict[str, float] | None = None  # output -> upper bound on its peak [m, N or -]
+    # tracked: the peaks solved inside the NLP (exact derivatives); continuation: an FRC per
+    # evaluation (docs/optimise.md)
     method: Literal["tracked", "continuation"] = "tracked"
-    speed_range_rpm: tuple[float, float] = (2000.0, 5000.0)
-    n_harmonics: int = 3
+    speed_range_rpm: tuple[float, float] = (2000.0, 5000.0)  # where peaks are sought [rpm]
+    n_harmonics: int = 3  # HB harmonics (plus the static term)
     n_time: int = 0  # 0: 8H + 8
     step: float = 0.05  # continuation (scaled arclength; peaks are refined, so coarse is fine)
-    step_max: float = 0.2
+    step_max: float = 0.2  # largest continuation step (scaled)
     n_peaks: int = 2  # epigraph slots per output (method continuation)
-    eps_max: float = 0.9
-    no_bistability: bool = False
-    bistability_margin: float = 0.02
-    max_iter: int = 25
-    tol: float = 1e-5
+    eps_max: float = 0.9  # constraint: every SFD's ε ≤ this over the speed range
+    no_bistability: bool = False  # constraint: no fold pair (bistable band) in the range
+    bistability_margin: float = 0.02  # ... as: the unit branch tangent's speed part ≥ this
+    max_iter: int = 25  # Ipopt iterations per start
+    tol: float = 1e-5  # Ipopt's tolerance (scaled design and objective)
     multistart: int = 1  # starts: the initial design, then the centre and corners of the box
     grid_points: int = 0  # per variable for the brute-force baseline (0: none)
     pareto_points: int = 0  # ε-constraint sweep (0: none; else ≥ 2, the ends included)
     pareto_outputs: tuple[str, ...] = ()  # swept outputs (default: the amplitude limits')
-    verify_newmark: bool = True
+    verify_newmark: bool = True  # check the optimum's peaks by a Newmark sweep too
     reference_design: dict[str, float] | None = None  # e.g. the paper's best case, for the table
 
     def __post_init__(self) -> None:

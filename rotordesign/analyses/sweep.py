@@ -25,22 +25,23 @@ from rotordesign.analyses.time_response import RPM, make_integrator, outputs_of
 
 @dataclass(frozen=True)
 class Options:
-    speed_range_rpm: tuple[float, float] = (2000.0, 5000.0)
-    n_speeds: int = 61
-    directions: tuple[str, ...] = ("up", "down")
-    steps_per_revolution: int = 128
+    speed_range_rpm: tuple[float, float] = (2000.0, 5000.0)  # [rpm], increasing
+    n_speeds: int = 61  # speeds per direction, uniformly spaced
+    directions: tuple[str, ...] = ("up", "down")  # each speed started from the last one's state
+    steps_per_revolution: int = 128  # Newmark time steps per revolution
     tol: float = 1e-4  # periodic when the watched displacements repeat to this × the orbit
-    max_revolutions: int = 300
-    max_period: int = 4
+    max_revolutions: int = 300  # per speed; then the speed is reported as not settled
+    max_period: int = 4  # longest subharmonic looked for [revolutions]
     integrator: str = "newmark"  # "newmark" | "idas" | "cvodes"
-    newton: str = "full"
+    newton: str = "full"  # Newmark: "full" | "modified"
     jit: bool = True  # Newmark: compile the step kernels to C (≈ 5 s once, ≈ 2.5× faster steps)
     start: str = "linear"  # first speed of each direction: "linear" | "rest"
-    positions: tuple[float, ...] = ()
+    positions: tuple[float, ...] = ()  # extra output positions [m] besides the named nodes
     # time-domain bifurcation diagram: revolutions sampled once per rev at each speed (0: off)
     poincare_revolutions: int = 0
     poincare_coordinate: str = "v"  # "v" (displacement) or "radius" at the section
-    hb_overlay: bool = False  # with it: the HB branches (all kinds) drawn in the same coordinate
+    # the HB branches (all kinds) drawn in the same coordinate (needs poincare_revolutions)
+    hb_overlay: bool = False
     hb_harmonics: int = 1  # H of those HB branches
 
     def __post_init__(self) -> None:

@@ -33,10 +33,10 @@ FIGURE_REVOLUTIONS = 30  # the figure draws at most the last 30 kept revolutions
 
 @dataclass(frozen=True)
 class Options:
-    speeds_rpm: tuple[float, ...] = (3000.0,)
-    steps_per_revolution: int = 128
+    speeds_rpm: tuple[float, ...] = (3000.0,)  # one run per speed [rpm]
+    steps_per_revolution: int = 128  # Newmark's steps per revolution (IDAS/CVODES: output samples)
     tol: float = 1e-5  # periodic when the watched displacements repeat to this × the orbit size
-    max_revolutions: int = 400
+    max_revolutions: int = 400  # give up on a steady state after this many (then: not settled)
     max_period: int = 4  # longest subharmonic looked for [revolutions]
     keep_revolutions: int = 8  # revolutions written and drawn
     integrator: str = "newmark"  # "newmark" | "idas" | "cvodes"

@@ -24,8 +24,8 @@ from rotordesign.units import RPM
 
 @dataclass(frozen=True)
 class Options:
-    speed_range_rpm: tuple[float, float] = (2000.0, 5000.0)
-    n_speeds: int = 301
+    speed_range_rpm: tuple[float, float] = (2000.0, 5000.0)  # [rpm], increasing
+    n_speeds: int = 301  # speeds, uniformly spaced over the range
     positions: tuple[float, ...] = ()  # extra output positions [m] besides the named nodes
     log_scale: bool = False  # figure's amplitude axis
     linearise: bool = False  # include the SFDs and cubic supports linearised (static state)
