@@ -41,7 +41,8 @@ def test_hb_analysis_of_a_loaded_rotor(tmp_path):
         json.dumps(summary)
         head = (out / "hb_frc.csv").read_text().splitlines()[0].split(",")
         assert head[4:] == ["eps_left.sfd", "mean_v_left_m", "mean_w_left_m", "mean_v_disk_m",
-                            "mean_w_disk_m", "eps_mean_left.sfd", "stable", "fold"]  # fmt: skip
+                            "mean_w_disk_m", "eps_mean_left.sfd", "stable", "fold",
+                            "floquet_max_abs", "floquet_unstable"]  # fmt: skip
         assert (out / "hb_mean_position.png").stat().st_size > 10_000
         assert summary["eps_rest"]["left.sfd"] == pytest.approx(0.3, rel=1e-9)
         lo, hi = summary["eps_mean_range"]["left.sfd"]

@@ -244,7 +244,9 @@ def test_linear_system_equals_frequency_domain_response(solver, monkeypatch):
 def test_csv_has_the_documented_columns(branch, tmp_path):
     _, r = branch
     text = write_csv(r, tmp_path / "frc.csv").read_text().splitlines()
-    assert text[0] == "speed_rpm,speed_hz,amplitude_disk_m,eps_sfd,stable,fold"
+    head = "speed_rpm,speed_hz,amplitude_disk_m,eps_sfd,stable,fold"
+    head += ",floquet_max_abs,floquet_unstable"
+    assert text[0] == head
     assert len(text) == len(r.speeds) + 1
     assert sum("jump" in line for line in text) == 2
 
@@ -302,7 +304,8 @@ def test_analysis_hb_end_to_end(tmp_path):
     summary = mod.run(ctx, opts)
     json.dumps(summary)  # JSON-serialisable
     head = (tmp_path / "hb_frc.csv").read_text().splitlines()[0]
-    assert head == "speed_rpm,speed_hz,amplitude_left_m,amplitude_disk_m,eps_left.sfd,stable,fold"
+    assert head == ("speed_rpm,speed_hz,amplitude_left_m,amplitude_disk_m,eps_left.sfd,stable,fold"
+                    ",floquet_max_abs,floquet_unstable")  # fmt: skip
     assert (tmp_path / "hb_frc.png").stat().st_size > 10_000
     assert summary["status"] == "COMPLETED" and summary["n_points"] > 10
     assert 0 < summary["eps_max"]["left.sfd"] < 1

@@ -117,3 +117,34 @@ def test_point_stability_of_the_full_model_refines_an_unresolved_multiplier():
     ps = point_stability(hb, x, w)
     assert ps.n_unstable == 1
     assert abs(np.abs(ps.multipliers).max() - reference) < 2e-3
+
+
+def test_hb_frc_csv_carries_the_floquet_multipliers_where_evaluated(tmp_path):
+    """hb_frc.csv: the largest |μ| and the count outside the unit circle at every point where
+    Floquet was evaluated (a researcher wanted the multipliers, not only the stable flag), empty
+    elsewhere. Reference: point_stability evaluated afresh at a row's point, and with
+    stability "all" every row's count against its stable flag (H = 3 Duffing: no crossing
+    is moved to a fold there)."""
+    import csv
+
+    from rotordesign.hb import HarmonicBalance
+    from rotordesign.hb.frc import write_csv
+    from rotordesign.stability import floquet_model, point_stability
+
+    system = _duffing()
+    hb = HarmonicBalance(system, 3)
+    result = frc(system, (0.5, 2.0), {"x": np.eye(1)}, 3, stability="all", hb=hb)
+    rows = list(csv.DictReader(write_csv(result, tmp_path / "f.csv").open()))
+    folds = {f.index for f in result.folds}  # marginal, labelled unstable, not evaluated
+    assert len(rows) == len(result.speeds)
+    assert [i for i, r in enumerate(rows) if not r["floquet_max_abs"]] == sorted(folds)
+    for i, r in enumerate(rows):
+        if i not in folds:
+            assert (r["stable"] == "1") == (r["floquet_unstable"] == "0")
+    i = len(rows) // 3
+    mu = point_stability(floquet_model(hb, 2.0), result.states[i], result.speeds[i]).multipliers
+    assert abs(float(rows[i]["floquet_max_abs"]) - np.abs(mu).max()) < 1e-8
+    seg = frc(system, (0.5, 2.0), {"x": np.eye(1)}, 3, stability="segments", hb=hb)
+    rows = list(csv.DictReader(write_csv(seg, tmp_path / "s.csv").open()))
+    filled = [r for r in rows if r["floquet_max_abs"]]
+    assert 0 < len(filled) == len(seg.floquet) < len(rows)

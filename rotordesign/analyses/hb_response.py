@@ -1,6 +1,7 @@
 """Analysis ``hb``: nonlinear FRC of the rotor by harmonic balance + arclength continuation.
 
-Writes ``hb_frc.csv`` (speed [rpm, Hz], amplitude per node [m], max ε per SFD, stable, fold) and
+Writes ``hb_frc.csv`` (speed [rpm, Hz], amplitude per node [m], max ε per SFD, stable, fold,
+Floquet's largest |μ| and count outside the circle where evaluated) and
 ``hb_frc.png``; ``combine`` overlays the FRCs of all grid cases at the first node.
 Also provides :func:`fold_boundary`, the fold continuation in an SFD/cubic parameter (the
 boundary of the bistable region in the (parameter, speed) plane).

@@ -71,6 +71,9 @@ class FRC:
     quasiperiodic: tuple = ()
     # period-1 branches not connected to this one, found by rotordesign.hb.isolas
     isolas: tuple[FRC, ...] = ()
+    # (point index, its rotordesign.stability.PointStability: multipliers, count outside) where
+    # they were evaluated: every point with stability "all", the sampled ones with "segments"
+    floquet: tuple = ()
 
     def amplitude(self, location: str) -> np.ndarray:
         return self.amplitudes[:, self.locations.index(location)]
@@ -347,6 +350,7 @@ def _describe(hb, branch: Branch, names, blocks, P, seen, hb_st, stability, x_sc
         hb.n_harmonics, branch.status.name, branch.message, x_scale, stability != "none",
         sampling, tuple(warnings), brackets, (), means, eps_mean, *truncation,
         bifurcations=bifurcations, period=getattr(hb, "divisor", 1),
+        floquet=tuple((i, floquet[i]) for i in sorted(floquet)),
     )  # fmt: skip
 
 
@@ -421,12 +425,17 @@ def _jump(speeds, amps, stable, i: int, others=(), evaluated: bool = True) -> tu
 
 
 def write_csv(result: FRC, path: Path) -> Path:
-    """One row per branch point: speed [rpm, Hz], amplitude per location [m], ε, stable, fold.
+    """One row per branch point: speed [rpm, Hz], amplitude per location [m], ε, stable, fold,
+    and where the Floquet multipliers were evaluated their largest modulus and how many lie
+    outside the unit circle (``floquet_max_abs``, ``floquet_unstable``; empty elsewhere).
 
-    ``stable`` is 1 or 0, or empty where stability was not evaluated (``stability="none"``).
+    ``stable`` is 1 or 0, or empty where stability was not evaluated (``stability="none"``):
+    between evaluated points the sampling's label; next to a fold that owns a Floquet crossing
+    the fold's side, which may differ from the count there (docs/bifurcations.md).
     With a static load (``result.means``) the mean position (v, w) [m] per location and the ε of
     each SFD's mean journal position follow the ε columns."""
     fold_at = {f.index: f for f in result.folds}
+    floquet = dict(result.floquet)
     loaded = result.means.size > 0
     path = Path(path)
     with path.open("w", newline="") as fh:
@@ -436,7 +445,7 @@ def write_csv(result: FRC, path: Path) -> Path:
             + [f"amplitude_{m}_m" for m in result.locations]
             + [f"eps_{e}" for e in result.eps_names]
             + (_mean_header(result) if loaded else [])
-            + ["stable", "fold"]
+            + ["stable", "fold", "floquet_max_abs", "floquet_unstable"]
         )
         for i, speed in enumerate(result.speeds):
             fold = fold_at.get(i)
@@ -452,8 +461,17 @@ def write_csv(result: FRC, path: Path) -> Path:
                 )  # fmt: skip
                 + [int(result.stable[i]) if result.stability_evaluated else ""]
                 + [f"{fold.kind} (sweep {fold.sweep})" if fold else ""]
+                + _floquet_cells(floquet.get(i))
             )
     return path
+
+
+def _floquet_cells(point) -> list[str]:
+    """[max |μ|, count outside the unit circle] of one point's PointStability, or two empty
+    cells where Floquet was not evaluated."""
+    if point is None or not np.size(point.multipliers):
+        return ["", ""]
+    return [f"{np.abs(point.multipliers).max():.9f}", str(point.n_unstable)]
 
 
 def _mean_header(result: FRC) -> list[str]:
@@ -510,9 +528,10 @@ def read_csv(path: Path) -> FRC:
     flags = [r[m0 + n_mean] for r in body]
     stable = np.array([f == "1" for f in flags], dtype=bool)
     folds = []
+    at = head.index("fold")  # then, in files written since, the Floquet columns
     for i, r in enumerate(body):
-        if r[-1]:
-            kind, sweep = r[-1].split(" (sweep ")
+        if r[at]:
+            kind, sweep = r[at].split(" (sweep ")
             folds.append(FoldPoint(speeds[i], amps[i, 0], kind, sweep.rstrip(")"), i))
     frc_ = FRC(speeds, np.zeros((len(body), 0)), locs, amps, epss, eps.reshape(len(body), -1),
                stable, tuple(folds), 0, "", "", 1.0, "" not in flags)  # fmt: skip
