@@ -75,7 +75,7 @@ def _parser() -> argparse.ArgumentParser:
     check.add_argument("file", metavar="FILE.yaml")
     check.set_defaults(command=_check)
 
-    modal = sub.add_parser("modal", help="natural frequencies and forward critical speeds")
+    modal = sub.add_parser("modal", help="natural frequencies and critical speeds")
     modal.add_argument("model", metavar="MODEL.yaml")
     modal.add_argument(
         "--speed",
@@ -306,8 +306,8 @@ def _modal(args: argparse.Namespace) -> int:
     speed = args.speed * math.pi / 30.0
     modes = natural_frequencies(rotor, speed, n_modes=args.modes, system=system)
     lost: list = []  # crossings not followed: rows with their reason, not a failed command
-    crit = critical_speeds(
-        rotor, speed_range_rpm=tuple(args.range), n=3, system=system, not_found=lost
+    crit = critical_speeds(  # every crossing in the range (n: more than any rotor has there)
+        rotor, speed_range_rpm=tuple(args.range), n=10_000, system=system, not_found=lost
     )
     how = "linearised" if args.linearise else "left out"
     nonlinear = nonlinear_note(rotor, args.linearise)
@@ -346,7 +346,7 @@ def _modal(args: argparse.Namespace) -> int:
     for i, m in enumerate(modes, 1):
         print(f"  {i:4d} {m.hz:10.3f} {m.rpm:10.1f}  {m.whirl:<9} {_f4(m.damping_ratio)} "
               f"{_f4(m.log_dec)}")  # fmt: skip
-    print(f"forward critical speeds in {lo:g} … {hi:g} rpm")
+    print(f"critical speeds in {lo:g} … {hi:g} rpm (the 1× crossings an unbalance drives)")
     for c in crit:
         print(f"  {c.order:4d} {c.hz:10.3f} {c.rpm:10.1f}  {c.whirl:<9} {_f4(c.damping_ratio)} "
               f"{_f4(c.log_dec)}")  # fmt: skip

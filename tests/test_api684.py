@@ -345,3 +345,49 @@ def test_a_broad_hump_takes_its_af_from_the_log_decrement(tmp_path):
     assert crit["af"] == pytest.approx(math.sqrt(1 - zeta**2) / (2 * zeta), rel=1e-3)
     assert crit["required_pct"] == 0.0 and crit["passed"] and s["passed"]
     assert "π/δ" in crit["note"]
+
+
+def test_an_undamped_rotor_is_marginally_stable_not_unstable(tmp_path):
+    """The ROSS three-disk rotor as written by hand: bearings without damping, no structural
+    damping, so every log decrement is exactly 0 (C = 0: the eigenvalues are imaginary);
+    round-off gave them ±1e-13 and api684 failed the rotor as 'unstable' at 12 modes. Now they
+    are undamped, said once, and no verdict fails on them."""
+    from pathlib import Path
+
+    from rotordesign.model.yaml_io import load_model
+
+    data = Path(__file__).parent / "data" / "ross" / "three_disks_by_hand.yaml"
+    model = load_model(data, {"unbalance": {"u1": {"at": "d1", "me": 1e-4}}})
+    lines: list[str] = []
+    ctx = AnalysisContext(model, tmp_path, progress=lines.append, nodes=(), figures=False)
+    opts = api684.Options(operating_range_rpm=(2000.0, 2500.0), response="linear", n_speeds=101)
+    summary = api684.run(ctx, opts)
+    assert summary["linear_unstable_modes"] == []
+    assert not any("unstable at" in line for line in lines)
+    assert sum("undamped modes" in line and "marginally stable" in line for line in lines) == 1
+
+
+def test_the_unbalance_analysis_says_when_the_rotor_is_unstable(tmp_path):
+    """A cross-coupled bearing (k_vw = −k_wv = 4e5 N/m, circulatory) destabilises the forward
+    mode of the small rotor: its log decrement, from the modal analysis, is < 0. The linear
+    unbalance response has no steady state then; the analysis said nothing. Reference: the
+    eigenvalues of the first-order form, computed here with numpy."""
+    from pathlib import Path
+
+    from rotordesign.analyses import unbalance
+    from rotordesign.model.assembly import assemble, rotor_system
+    from rotordesign.model.yaml_io import load_model
+
+    small = Path(__file__).parent / "data" / "good" / "small_rotor.yaml"
+    model = load_model(small, {"supports.left.k_vw": 4.0e5, "supports.left.k_wv": -4.0e5})
+    system = rotor_system(model, assemble(model), nonlinear=False)
+    M, C, K = (np.asarray(getattr(system, a).todense() if hasattr(getattr(system, a), "todense")
+                          else getattr(system, a)) for a in ("M", "C", "K"))  # fmt: skip
+    n = M.shape[0]
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
+    assert np.linalg.eigvals(A).real.max() > 0  # at rest already (G plays no part at Ω = 0)
+    lines: list[str] = []
+    ctx = AnalysisContext(model, tmp_path, progress=lines.append, nodes=("disk",), figures=False)
+    summary = unbalance.run(ctx, unbalance.Options(speed_range_rpm=(0.0, 3000.0), n_speeds=31))
+    assert summary["unstable_modes"] and all(m["log_dec"] < 0 for m in summary["unstable_modes"])
+    assert any("WARNING the linear rotor is unstable at 0 rpm" in line for line in lines)

@@ -112,7 +112,7 @@ def test_modal_pinned_shaft_matches_euler_bernoulli(capsys):
 def test_modal_table_and_speed(capsys):
     assert main(["modal", str(GOOD / "small_rotor.yaml"), "--speed", "3000", "--modes", "4"]) == 0
     out = capsys.readouterr().out
-    assert "natural frequencies at 3000 rpm" in out and "forward critical speeds" in out
+    assert "natural frequencies at 3000 rpm" in out and "critical speeds in" in out
     assert len([line for line in out.splitlines() if "ward" in line]) >= 4
 
 

@@ -273,3 +273,23 @@ def test_a_study_whose_model_is_a_ross_file_says_to_convert_it(tmp_path):
         load_study(study)
     with pytest.raises(InputError, match="looks like a ROSS rotor file"):
         load_model(tmp_path / "rotor.toml")
+
+
+def test_split_critical_speeds_of_anisotropic_bearings_are_critical_speeds(tmp_path):
+    """Reference: ROSS 3.1.0 `run_critical_speed(num_modes=16)` on the same rotor (damped
+    frequencies `wd` at the 1× crossings [rpm], and log decrements). Its bearings are stiffer
+    one way than the other, so each forward critical has a "split" one below it whose backward
+    whirl is elliptical; an unbalance drives it (a 115 µm peak at 7274 rpm in the unbalance
+    response, larger than the first critical's), but it was left out as "backward"."""
+    model, _ = converted("rotor_timoshenko_anisotropic", tmp_path)
+    crit = modal.critical_speeds(model, (0.0, 12000.0), n=20)
+    ross_rpm = [3080.05411179, 3773.54632247, 5734.88343488, 5871.92689785, 7273.92781431,
+                8717.96711976, 9931.08460659, 10599.37715409]  # fmt: skip
+    ross_log_dec = [0.12466798, 0.05952498, 0.05839282, 0.05330502, 0.16308885, 0.14292587,
+                    0.10128989, 0.09363298]  # fmt: skip
+    assert [c.rpm for c in crit] == pytest.approx(ross_rpm, rel=1e-6)
+    assert [c.log_dec for c in crit] == pytest.approx(ross_log_dec, rel=1e-4)
+    assert [c.whirl for c in crit] == ["backward", "forward"] * 4
+    # an isotropic rotor's backward modes stay out: circular orbits, nothing to drive
+    iso, _ = converted("rotor_three_disks", tmp_path)
+    assert all(c.whirl != "backward" for c in modal.critical_speeds(iso, (0.0, 12000.0), n=20))

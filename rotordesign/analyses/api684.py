@@ -156,17 +156,19 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
     curves, criticals, extra = {}, [], {}
     unstable = []
     if "linear" in kinds:
-        from rotordesign.analyses.modal import modal_system
+        from rotordesign.analyses.modal import modal_system, undamped_text, unstable_modes
 
         # the linear rotor (SFD / cubic left out or linearised, as modal): response and modes
         lin = dataclasses.replace(modal_system(rotor, options.linearise), excitation=excitation)
         curves["linear"], crit = _linear(ctx, lin, rotor, probes, rpm, options)
         criticals += crit
-        unstable = _unstable_modes(rotor, lin, (lo, hi))
+        unstable, undamped = unstable_modes(rotor, lin, (lo, 0.5 * (lo + hi), hi))
         for m in unstable:
             ctx.progress(f"api684: linear rotor unstable at {m['rpm']:g} rpm: {m['whirl']} mode "
-                         f"{m['hz']:.2f} Hz, log dec {m['log_dec']:.3f} < 0 (its unbalance "
+                         f"{m['hz']:.2f} Hz, log dec {m['log_dec']:.3g} < 0 (its unbalance "
                          "response is no steady state there): FAIL")  # fmt: skip
+        if undamped:
+            ctx.progress(f"api684: {undamped_text(undamped)}")
     if "hb" in kinds:
         curves["hb"], crit, extra = _nonlinear(ctx, full, excitation, probes, rpm, options, rotor)
         criticals += crit
@@ -226,20 +228,6 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
     return summary
 
 
-def _unstable_modes(rotor, system, operating) -> list[dict]:
-    """The modes with a negative log decrement of the linear rotor ``system`` of the ``linear``
-    response at the operating range's ends and middle: a self-excited rotor (cross-coupled seals
-    or bearings) has no steady unbalance response."""
-    from rotordesign.analyses.modal import natural_frequencies
-
-    out = []
-    for rpm in sorted({operating[0], 0.5 * (operating[0] + operating[1]), operating[1]}):
-        modes = natural_frequencies(rotor, rpm / RPM, n_modes=8, system=system)
-        out += [{"rpm": rpm, "hz": m.hz, "log_dec": m.log_dec, "whirl": m.whirl}
-                for m in modes if m.log_dec < 0]  # fmt: skip
-    return out
-
-
 def _responses(response: str, nonlinear: bool) -> tuple[str, ...]:
     if response == "auto":
         return ("linear", "hb") if nonlinear else ("linear",)
@@ -294,16 +282,19 @@ def _linear(ctx, lin, rotor, probes, rpm, options):
 
 def modal_af(hp, rotor, system, rpm: float):
     """``hp`` itself where the half-power method gave an AF; else AF = π/δ from the log
-    decrement δ of the forward mode of the linear rotor ``system`` at ``rpm`` whose damped
+    decrement δ of the mode an unbalance drives (:func:`whirl.unbalance_excited`: forward, mixed,
+    or an elliptical backward one) of the linear rotor ``system`` at ``rpm`` whose damped
     frequency is nearest the running speed (API 684's estimate from the damping), said in the
     note. A broad hump of a heavily damped mode (ζ ≈ 0.4: AF ≈ 1.1) never falls to peak/√2
     within the range; taking its AF as ∞ demanded a 16 % margin of a critically damped mode."""
-    from rotordesign.analyses.modal import natural_frequencies
+    from rotordesign.analyses.modal import natural_frequencies, typical_length
+    from rotordesign.analyses.whirl import unbalance_excited
 
     if hp.af is not None:
         return hp
+    ell = typical_length(rotor)
     modes = [m for m in natural_frequencies(rotor, rpm / RPM, n_modes=8, system=system)
-             if m.whirl != "backward" and m.log_dec > 0]  # fmt: skip
+             if unbalance_excited(m.shape, ell) and m.log_dec > 0]  # fmt: skip
     if not modes:
         return hp
     m = min(modes, key=lambda m: abs(m.hz - rpm / 60.0))

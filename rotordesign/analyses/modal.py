@@ -41,6 +41,7 @@ from rotordesign.analyses.whirl import (
     node_whirl,
     normalise,
     split_whirl,
+    unbalance_excited,
     whirl_of,
 )
 from rotordesign.model.assembly import Rotor, assemble, rotor_system
@@ -70,6 +71,37 @@ class Mode:
     def undamped_hz(self) -> float:
         """|λ| / 2π [Hz], the undamped natural frequency ω_n of this mode."""
         return float(abs(self.eigenvalue) / TWO_PI)
+
+
+UNDAMPED = 1e-9  # |log dec| below this is no damping at all (round-off of an undamped rotor's)
+
+
+def unstable_modes(rotor, system, speeds_rpm) -> tuple[list[dict], list[dict]]:
+    """(unstable, undamped) modes of the linear rotor ``system`` at ``speeds_rpm``: those with
+    a log decrement below −:data:`UNDAMPED` (self-excited: no steady unbalance response), and
+    those within ±UNDAMPED of 0 (no damping at all: bearings without damping and no structural
+    damping; round-off gives them δ ≈ ±1e-13, which read as "unstable"). Each a dict of rpm,
+    hz, log_dec, whirl."""
+    unstable, undamped = [], []
+    for rpm in sorted(set(map(float, speeds_rpm))):
+        for m in natural_frequencies(rotor, rpm * TWO_PI / 60, n_modes=8, system=system):
+            row = {"rpm": rpm, "hz": m.hz, "log_dec": m.log_dec, "whirl": m.whirl}
+            if m.log_dec < -UNDAMPED:
+                unstable.append(row)
+            elif abs(m.log_dec) <= UNDAMPED:
+                undamped.append(row)
+    return unstable, undamped
+
+
+def undamped_text(undamped: list[dict]) -> str:
+    """One line on the undamped modes of :func:`unstable_modes`."""
+    hz = [m["hz"] for m in undamped]
+    most = max({m["rpm"] for m in undamped}, key=lambda r: sum(m["rpm"] == r for m in undamped))
+    n = sum(m["rpm"] == most for m in undamped)
+    return (f"the linear rotor has undamped modes ({n} of the 8 lowest at {most:g} rpm, "
+            f"{min(hz):.4g}–{max(hz):.4g} Hz at the speeds checked; log dec 0 to round-off: "
+            "marginally stable, not unstable): at their critical speeds its unbalance response "
+            "has no bound")  # fmt: skip
 
 
 def log_dec(lam: complex) -> float:
@@ -458,12 +490,13 @@ def _not_found(modes, seed: float, phi: np.ndarray, err: str) -> NotFound:
 
 
 def _from_damped_modes(modes, pencil, seed: float, found, bounds, ell):
-    """A damped crossing for a lost undamped seed [rad/s]: the forward or mixed damped mode at
+    """A damped crossing for a lost undamped seed [rad/s]: the damped mode an unbalance drives at
     the seed speed (of ``modes``) nearest in frequency, followed (from its own damped shape) to
     where its frequency meets the spin speed; None if none crosses in ``bounds`` apart from
     ``found``."""
     near = sorted(
-        (m for m in modes if m.whirl != "backward"), key=lambda m: abs(m.hz * TWO_PI - seed)
+        (m for m in modes if unbalance_excited(m.shape, ell)),
+        key=lambda m: abs(m.hz * TWO_PI - seed),
     )
     for m in near:
         try:
@@ -471,7 +504,7 @@ def _from_damped_modes(modes, pencil, seed: float, found, bounds, ell):
         except RuntimeError:
             continue
         known = any(abs(60 * speed / TWO_PI - c.rpm) <= 5e-3 * c.rpm for c in found)
-        if bounds[0] <= speed <= bounds[1] and not known and whirl_of(shape, ell) != "backward":
+        if bounds[0] <= speed <= bounds[1] and not known and unbalance_excited(shape, ell):
             return speed, lam, shape
     return None
 
@@ -484,13 +517,16 @@ def critical_speeds(
     system: SecondOrderSystem | None = None,
     not_found: list[NotFound] | None = None,
 ) -> list[CriticalSpeed]:
-    """The first ``n`` forward critical speeds in ``speed_range_rpm`` (fewer if fewer exist).
+    """The first ``n`` critical speeds in ``speed_range_rpm`` (fewer if fewer exist): the 1×
+    crossings an unbalance drives.
 
-    Each is a root of ω_k(Ω) − Ω found by ``brentq``, ω_k the damped frequency of the forward
-    branch k tracked by mode-shape correlation. The undamped synchronous problem
+    Each is a root of ω_k(Ω) − Ω found by ``brentq``, ω_k the damped frequency of branch k
+    tracked by mode-shape correlation. The undamped synchronous problem
     (:func:`synchronous_speeds`) seeds and brackets each root; ``damped=False`` returns its
-    roots directly. Backward crossings of the 1× line are left out ("mixed" ones are kept,
-    labelled so). ``system`` as for :func:`natural_frequencies`.
+    roots directly. Crossings of circular backward modes are left out; forward and mixed ones
+    are kept, and so are backward ones with elliptical orbits (:func:`whirl.unbalance_excited`:
+    the split criticals of anisotropic bearings), each labelled by its whirl. ``system`` as for
+    :func:`natural_frequencies`.
 
     A damped crossing that cannot be followed from its undamped seed (the damping changes the
     mode's shape on the way, as a strongly damped, anisotropic linearised SFD may) raises
@@ -510,8 +546,7 @@ def critical_speeds(
     out: list[CriticalSpeed] = []
     ell = typical_length(rotor)
     for s, phi in zip(seeds, phis.T, strict=True):
-        whirl = whirl_of(phi, ell)
-        if whirl == "backward" or s < lo * 0.95:
+        if not unbalance_excited(phi, ell) or s < lo * 0.95:
             continue
         if damped:
             try:

@@ -57,7 +57,13 @@ def output_locations(model, names: tuple[str, ...], positions: tuple[float, ...]
 
 def run(ctx: AnalysisContext, options: Options) -> dict:
     from rotordesign.analyses.frequency_response import orbit_axes, peaks, unbalance_response
-    from rotordesign.analyses.modal import nonlinear_note, nonlinear_text
+    from rotordesign.analyses.modal import (
+        modal_system,
+        nonlinear_note,
+        nonlinear_text,
+        undamped_text,
+        unstable_modes,
+    )
     from rotordesign.analyses.summary_keys import at, standard
     from rotordesign.forces.transmitted import linear_force_ellipse, rotor_supports
     from rotordesign.model.assembly import assemble, rotor_system
@@ -72,13 +78,22 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
     ctx.progress(f"unbalance: {rotor.n_dof} DOFs, {options.n_speeds} speeds {lo:g}–{hi:g} rpm")
     system = None
     if options.linearise:
-        from rotordesign.analyses.modal import modal_system
-
         system = modal_system(rotor, linearise=True)
     nonlinear = nonlinear_note(rotor, options.linearise)
     if nonlinear:  # what the linear response does with the SFDs: said in log, figure, summary
         ctx.progress(f"unbalance: {nonlinear_text(nonlinear, long=True)}")
     resp = unbalance_response(rotor, speeds, system=system)
+    # a self-excited rotor has no steady unbalance response: say so (api684 fails on it)
+    unstable, undamped = unstable_modes(
+        rotor, system or modal_system(rotor), (lo, 0.5 * (lo + hi), hi)
+    )
+    for m in unstable:
+        ctx.progress(f"unbalance: WARNING the linear rotor is unstable at {m['rpm']:g} rpm: "
+                     f"{m['whirl']} mode {m['hz']:.2f} Hz, log dec {m['log_dec']:.3g} < 0; its "
+                     "unbalance response is no steady state there (a time run shows the "
+                     "growth)")  # fmt: skip
+    if undamped:
+        ctx.progress(f"unbalance: {undamped_text(undamped)}")
     axes = {name: orbit_axes(*resp.vw(where)) for name, where in locs.items()}
     phase = {name: resp.phase_deg(where) for name, where in locs.items()}
     found = {name: peaks(resp, where) for name, where in locs.items()}
@@ -156,6 +171,7 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
         "n_dof": rotor.n_dof,
         "time_s": time.perf_counter() - start,
         "nonlinear_elements": nonlinear,
+        "unstable_modes": unstable,  # log dec < 0 at the range's ends or middle
         **standard(peak, force_max),
     }
 

@@ -59,6 +59,31 @@ def whirl_of(shape: np.ndarray, ell: float = 0.0) -> str:
     return "forward" if total > 0 else "backward"
 
 
+EXCITED = 1e-2  # forward circles' share of a backward mode's orbits from which unbalance drives it
+
+
+def forward_circle_share(shape: np.ndarray, ell: float = 0.0) -> float:
+    """Σ|F|² / Σ(|F|² + |B|²) over the nodes (slopes weighted by ℓ²), F = (V + iW)/2 and
+    B = (V − iW)/2 the forward and backward circles of each orbit: the part of the mode an
+    unbalance (a forward-rotating force) can drive. 0 for a circular backward mode (an isotropic
+    rotor's), between 0 and ½ for the elliptical backward modes of an anisotropic one."""
+    V, W = shape[0::2], shape[1::2]
+    weight = np.tile([1.0, ell**2], len(V) // 2)
+    F2 = np.abs(V + 1j * W) ** 2 * weight
+    B2 = np.abs(V - 1j * W) ** 2 * weight
+    total = float(F2.sum() + B2.sum())
+    return float(F2.sum()) / total if total > 0 else 0.0
+
+
+def unbalance_excited(shape: np.ndarray, ell: float = 0.0) -> bool:
+    """Whether an unbalance drives this mode where its branch meets the 1× line: every forward
+    or mixed mode, and a backward one whose orbits are elliptical enough (a forward-circle share
+    ≥ :data:`EXCITED`): a rotor on anisotropic bearings has such a "split" critical below each
+    forward one (ROSS lists them as mixed; on the ROSS anisotropic Timoshenko rotor a 115 µm
+    unbalance peak at 7274 rpm was no critical speed here)."""
+    return whirl_of(shape, ell) != "backward" or forward_circle_share(shape, ell) >= EXCITED
+
+
 def normalise(shape: np.ndarray) -> np.ndarray:
     """Scale so the largest node orbit (|V|² + |W|²)^½ is 1, the largest component real > 0."""
     r = np.abs(shape[0::4]) ** 2 + np.abs(shape[1::4]) ** 2
