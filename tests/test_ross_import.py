@@ -293,3 +293,37 @@ def test_split_critical_speeds_of_anisotropic_bearings_are_critical_speeds(tmp_p
     # an isotropic rotor's backward modes stay out: circular orbits, nothing to drive
     iso, _ = converted("rotor_three_disks", tmp_path)
     assert all(c.whirl != "backward" for c in modal.critical_speeds(iso, (0.0, 12000.0), n=20))
+
+
+def test_hb_continues_through_an_ill_conditioned_linear_structure(tmp_path):
+    """The ROSS three-disk rotor (undamped bearings, no structural damping) with an SFD at
+    Bearing_0, H = 1: near 5827 rpm the linear structure is ill-conditioned (cond D ≈ 2.5e9, a
+    lightly damped mode), the residual cannot get below ~1e-9 of the amplitude scale, and the
+    corrector failed there at tol 1e-10 ("step size fell below step_min") although Newton solves
+    every speed. It now accepts a stalled Newton at the residual's measured round-off.
+    Reference: Newton at fixed speed (hb.solve) beyond the old stop, on the same residual."""
+    from rotordesign.continuation import Settings
+    from rotordesign.hb import HarmonicBalance, frc
+    from rotordesign.model.assembly import assemble, rotor_system
+
+    mapping, warnings = read_ross(DATA / "rotor_three_disks.toml")
+    out = tmp_path / "r.yaml"
+    write_model(mapping, out, source="rotor_three_disks.toml", warnings=warnings)
+    over = {"supports.Bearing_0.sfd": {"mu": 0.02, "R": 0.025, "L": 0.01, "C": 1.0e-4},
+            "unbalance": {"u1": {"at": "Disk_1", "me": 1.1678e-4}}}  # fmt: skip
+    model = load_model(out, over)
+    rotor = assemble(model)
+    system = rotor_system(model, rotor)
+    P = rotor.support_placement("Bearing_0")
+    hb = HarmonicBalance(system, 1)
+    settings = Settings(step=0.01, step_max=0.05, max_dlam=25 / 7500)
+    result = frc(system, (1500 / RPM, 9000 / RPM), {"b0": P}, 1, None, settings, "segments",
+                 0.95, hb=hb)  # fmt: skip
+    assert result.status == "COMPLETED", result.message
+    s, a = result.speeds * RPM, result.amplitude("b0")
+    for rpm in (5840.0, 5860.0):
+        i = next(j for j in range(len(s) - 1) if (s[j] - rpm) * (s[j + 1] - rpm) <= 0)
+        x = hb.solve(rpm / RPM, result.states[i])
+        direct = np.abs(hb.response(x, rpm / RPM, P)).max()
+        on_branch = a[i] + (rpm - s[i]) / (s[i + 1] - s[i]) * (a[i + 1] - a[i])
+        assert on_branch == pytest.approx(direct, rel=2e-3)  # the polyline between 25 rpm steps

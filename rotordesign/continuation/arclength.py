@@ -141,15 +141,21 @@ class Scaled:
         norm = math.sqrt(float(v @ v))
         return v / norm if v @ previous > 0 else -v / norm, lu_sign(lu, piv)
 
+    def noise(self, y: np.ndarray, R: np.ndarray) -> float:
+        """The round-off level of the scaled residual R at y (:func:`_noise`)."""
+        return _noise(self, y, R)
+
     def correct(self, y_pred: np.ndarray, t: np.ndarray, settings: Settings):
         """Newton on [R(y); tᵀ(y − y_pred)] = 0. Returns (y, J, iterations) or None.
 
         ``t`` is the hyperplane's normal: the tangent, or e_λ to hold λ at its predicted value.
 
         A point is accepted only on its own evaluated residual (finite, below tol; or below
-        10·tol once the Newton update has stalled at round-off), never on a predicted one.
+        10·tol once the Newton update has stalled at round-off; or, stalled, within 10× of the
+        residual's own round-off, :meth:`noise`, where that exceeds tol), never on a predicted
+        one.
         """
-        y, stalled = y_pred.copy(), False
+        y, stalled, noise = y_pred.copy(), False, None
         A = b = None  # the bordered system [J; tᵀ], allocated at the first Newton update
         for it in range(settings.max_iter + 1):
             try:
@@ -161,6 +167,10 @@ class Scaled:
                 return None
             if res < settings.tol or (stalled and res < 10 * settings.tol):
                 return y, J, max(it, 1)
+            if stalled and res < NOISE_MAX:  # Newton no longer moves y: is R at its round-off?
+                noise = self.noise(y, R) if noise is None else noise
+                if res < 10 * noise:
+                    return y, J, max(it, 1)
             if A is None:
                 A, b = np.empty((J.shape[0] + 1, J.shape[1]), order="F"), np.empty(J.shape[0] + 1)
                 A[-1] = t
@@ -173,6 +183,30 @@ class Scaled:
             y = y + dy
             stalled = float(np.abs(dy).max()) < 1e-3 * settings.tol**0.5
         return None
+
+
+NOISE_MAX = 1e-6  # a residual this large is no round-off: never accepted on noise alone
+
+
+def _noise(S: Scaled, y: np.ndarray, R: np.ndarray) -> float:
+    """The round-off in the residual evaluated at y: |R(λ + d) + R(λ − d) − 2 R(λ)| / 2 with d =
+    1e-8 of λ, the second difference, whose exact part (R_λλ d²) is far below round-off while
+    the three evaluations' round-off is independent (for a problem that factorises per λ, as HB
+    does, three factorisations). Where the linear structure is ill-conditioned (a lightly damped
+    linear mode near the speed: cond(D) ≈ 2.5e9 on a ROSS rotor with undamped bearings and an
+    SFD) the residual cannot get below ~1e-9 and the corrector failed there at tol 1e-10 while
+    Newton solved every speed; it is accepted at that measured floor instead."""
+    d = 1e-8 * max(abs(float(y[-1])), 1.0)
+    out = []
+    for step in (d, -d):
+        yp = y.copy()
+        yp[-1] += step
+        try:
+            out.append(S.eval(yp)[0])
+        except (RuntimeError, ValueError, np.linalg.LinAlgError):
+            return 0.0
+    noise = np.abs(out[0] + out[1] - 2 * R).max() / 2
+    return float(noise) if np.isfinite(noise) else 0.0
 
 
 def orientation(J: np.ndarray, t: np.ndarray) -> float:
