@@ -379,8 +379,10 @@ def _import_ross(args: argparse.Namespace) -> int:
     from rotordesign.model.ross_import import read_ross, write_model
     from rotordesign.model.yaml_io import load_model
 
-    mapping, warnings = read_ross(args.toml)
     out = Path(args.output)
+    if out.exists() and out.resolve() == Path(args.toml).resolve():  # would destroy the input
+        raise InputError(str(out), "", "is the ROSS file being converted: give another -o")
+    mapping, warnings = read_ross(args.toml)
     try:
         write_model(mapping, out, source=args.toml, warnings=warnings)
     except OSError as e:

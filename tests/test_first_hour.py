@@ -163,8 +163,11 @@ def test_modal_linearise_prints_its_table_and_the_lost_crossing(capsys):
     assert "  mode   f_d [Hz]" in out and "    12 " in out  # the table, all 12 modes
     (row,) = [line for line in out.splitlines() if "not found" in line]
     assert row.startswith("     - not found near 2895.0 rpm (undamped crossing): lost the branch")
-    assert row.endswith("crosses the 1× line at 6463 rpm (listed)")
-    assert "     1    107.714     6462.8  mixed" in out  # the damped crossing found instead
+    # the damped mode nearest in frequency that an unbalance drives: net backward, but with
+    # nearly planar orbits (forward circles 48 % of the mode) under the anisotropic film; it was
+    # skipped as "backward" for the mixed one at 6463 rpm, leaving out the 1st critical
+    assert row.endswith("drives nearest in frequency crosses the 1× line at 2837 rpm (listed)")
+    assert "     1     47.282     2836.9  backward" in out  # the damped crossing found instead
     assert main(["modal", str(COMPRESSOR), "--linearise", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     (lost,) = data["critical_speeds_not_found"]
@@ -180,8 +183,12 @@ def test_modal_linearise_prints_its_table_and_the_lost_crossing(capsys):
     speed = crit["rpm"] * math.pi / 30
     modes = natural_frequencies(rotor, speed, 12, system=modal_system(rotor, linearise=True))
     (mode,) = [m for m in modes if abs(m.rpm - crit["rpm"]) < 1e-6 * crit["rpm"]]
-    assert mode.whirl == crit["whirl"] == "mixed"
+    assert mode.whirl == crit["whirl"] == "backward"
     assert mode.damping_ratio == pytest.approx(crit["damping_ratio"], rel=1e-6)
+    from rotordesign.analyses.modal import typical_length
+    from rotordesign.analyses.whirl import forward_circle_share
+
+    assert forward_circle_share(mode.shape, typical_length(rotor)) > 0.4  # unbalance drives it
 
 
 # --- unbalance: says what it did with the SFDs; its curves reach the refined peaks ------------
@@ -286,7 +293,7 @@ def test_sfd_geometry_in_mm_warns(tmp_path, capsys):
 def test_campbell_lists_a_lost_crossing_and_says_the_sfd_is_linearised(tmp_path, capsys):
     """The same rotor in a `campbell` study with `linearise: true` failed the case with the
     RuntimeError; now the case is done, the log and case.json list the lost crossing and the
-    crossing found from the damped mode (6462.8 rpm, as `modal --linearise`)."""
+    crossing found from the damped mode (2836.9 rpm, as `modal --linearise`)."""
     (tmp_path / "m.yaml").write_text(COMPRESSOR.read_text())
     (tmp_path / "s.yaml").write_text(
         "study: c\nmodel: m.yaml\nanalysis: {type: campbell, speed_range_rpm: [0, 10000], "
@@ -300,7 +307,7 @@ def test_campbell_lists_a_lost_crossing_and_says_the_sfd_is_linearised(tmp_path,
     assert summary["nonlinear_elements"] == {"sfdbrg.sfd": "linearised"}
     (lost,) = summary["critical_speeds_not_found"]
     assert lost["undamped_rpm"] == pytest.approx(2895.0, abs=0.05)
-    assert [round(c["rpm"], 1) for c in summary["critical_speeds"]] == [6462.8]
+    assert [round(c["rpm"], 1) for c in summary["critical_speeds"]] == [2836.9]
 
 
 def test_api684_figure_shows_the_critical_on_its_curve_and_the_panel_says_sfd_left_out():

@@ -171,6 +171,12 @@ def test_import_ross_command_and_modal_on_the_result(tmp_path, capsys):
     table = capsys.readouterr().out
     assert "log dec" in table and "4.6894" in table  # ROSS: 4.6894097 (third mode, 9000 rpm)
     assert main(["import-ross", str(tmp_path / "missing.toml"), "-o", str(out)]) == 2
+    # -o the input itself: refused, the ROSS file kept (it was overwritten by the YAML)
+    copy = tmp_path / "copy.toml"
+    copy.write_text((DATA / "compressor_example.toml").read_text())
+    assert main(["import-ross", str(copy), "-o", str(copy)]) == 2
+    assert "is the ROSS file being converted" in capsys.readouterr().err
+    assert copy.read_text() == (DATA / "compressor_example.toml").read_text()
 
 
 def test_campbell_follows_the_modes_that_emerge_at_speed(tmp_path):
@@ -327,3 +333,25 @@ def test_hb_continues_through_an_ill_conditioned_linear_structure(tmp_path):
         direct = np.abs(hb.response(x, rpm / RPM, P)).max()
         on_branch = a[i] + (rpm - s[i]) / (s[i + 1] - s[i]) * (a[i + 1] - a[i])
         assert on_branch == pytest.approx(direct, rel=2e-3)  # the polyline between 25 rpm steps
+
+
+def test_a_bearing_linked_to_a_pedestal_mass_is_an_error_naming_the_bearing(tmp_path):
+    """A ROSS user's rotor with one bearing on a pedestal (n_link to a point mass off the shaft,
+    which has its own bearing to ground): the import failed with 'PointMass_pedestal: node n =
+    99 is not a node of the shaft', blaming the mass and never saying why; and a linked bearing
+    alone was documented as a warning. Leaving the chain out would leave the shaft unsupported
+    there: an error naming the linked bearing and what to do instead."""
+    text = (DATA / "rotor_three_disks.toml").read_text()
+    text = text.replace(
+        '["BearingElement_Bearing 0"]\n', '["BearingElement_Bearing 0"]\nn_link = 99\n'
+    )
+    text += '\n[PointMass_pedestal]\nn = 99\nm = 25.0\nmx = 25.0\nmy = 25.0\ntag = "pedestal"\n'
+    path = tmp_path / "linked.toml"
+    path.write_text(text)
+    with pytest.raises(
+        InputError, match="linked to node 99 \\(n_link\\), where PointMass_pedestal"
+    ):
+        read_ross(path)
+    with pytest.raises(InputError) as err:
+        read_ross(path)
+    assert err.value.path == "BearingElement_Bearing 0" and "series stiffness" in str(err.value)

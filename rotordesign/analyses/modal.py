@@ -531,7 +531,7 @@ def critical_speeds(
     A damped crossing that cannot be followed from its undamped seed (the damping changes the
     mode's shape on the way, as a strongly damped, anisotropic linearised SFD may) raises
     RuntimeError; with a ``not_found`` list it is recorded there (:class:`NotFound`, with the
-    reason and the state of the mode at the seed speed), the forward or mixed damped mode
+    reason and the state of the mode at the seed speed), the damped mode an unbalance drives
     nearest in frequency at the seed speed is followed from its own shape to its crossing
     instead (listed if it crosses in range, its ``undamped_rpm`` the lost seed), and the
     search goes on.
@@ -562,9 +562,11 @@ def critical_speeds(
                     continue
                 speed, lam, shape = got
                 crossing = f"{60 * speed / TWO_PI:.0f} rpm"
-                not_found.append(NotFound(lost.undamped_rpm, lost.reason + "; the damped "
-                                          f"forward/mixed mode nearest in frequency crosses the "
-                                          f"1× line at {crossing} (listed)"))  # fmt: skip
+                why = (
+                    f"{lost.reason}; the damped mode an unbalance drives nearest in "
+                    f"frequency crosses the 1× line at {crossing} (listed)"
+                )
+                not_found.append(NotFound(lost.undamped_rpm, why))
         else:
             speed, lam, shape = s, 1j * s, phi
         if not lo <= speed <= hi:

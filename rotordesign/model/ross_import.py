@@ -147,7 +147,13 @@ class _Converter:
                 self.file, "ShaftElement", f"incomplete shaft element data: {e}"
             ) from None
         masses = self._disks(groups.pop("DiskElement", []), positions)
-        masses |= self._point_masses(groups.pop("PointMass", []), positions)
+        linked = {  # node → the bearing linked to it (n_link): a support structure
+            int(item["n_link"]): key
+            for cls in BEARING_CLASSES | {"SealElement"}
+            for key, item in groups.get(cls, [])
+            if item.get("n_link") is not None
+        }
+        masses |= self._point_masses(groups.pop("PointMass", []), positions, linked)
         supports, seals = {}, {}
         for cls in sorted(BEARING_CLASSES & set(groups)):
             for key, item in groups.pop(cls):
@@ -282,9 +288,19 @@ class _Converter:
             }
         return out
 
-    def _point_masses(self, items, positions) -> dict[str, Any]:
+    def _point_masses(self, items, positions, linked: dict[int, str]) -> dict[str, Any]:
         out = {}
         for key, p in items:
+            n = int(self._number(p, "n", key))
+            if n not in positions and n in linked:  # a pedestal: leaving it out drops a support
+                raise InputError(
+                    self.file, linked[n], f"linked to node {n} (n_link), where {key} sits off "
+                    "the shaft: a support structure (shaft → bearing → that mass → its own "
+                    "bearing → ground), which rotordesign does not model (its supports connect "
+                    "the shaft to ground); to approximate it, replace the chain by one bearing "
+                    "at the shaft node with the series stiffness and damping, and the mass left "
+                    "out or put on the shaft"
+                )  # fmt: skip
             mx, my = float(p.get("mx", p.get("m", 0.0))), float(p.get("my", p.get("m", 0.0)))
             if mx != my:
                 self.warn(
