@@ -178,7 +178,10 @@ def test_modal_linearise_prints_its_table_and_the_lost_crossing(capsys):
     from rotordesign.analyses.modal import modal_system, natural_frequencies
     from rotordesign.model.assembly import assemble
 
-    (crit,) = data["critical_speeds"]
+    # the first: the replacement of the lost crossing; the second (6462.8 rpm, mixed) a mode
+    # of the damped rotor only, found from the damped modes at the range's middle and top
+    crit, other = data["critical_speeds"]
+    assert other["rpm"] == pytest.approx(6462.8, abs=0.05) and other["whirl"] == "mixed"
     rotor = assemble(load_model(COMPRESSOR))
     speed = crit["rpm"] * math.pi / 30
     modes = natural_frequencies(rotor, speed, 12, system=modal_system(rotor, linearise=True))
@@ -293,7 +296,8 @@ def test_sfd_geometry_in_mm_warns(tmp_path, capsys):
 def test_campbell_lists_a_lost_crossing_and_says_the_sfd_is_linearised(tmp_path, capsys):
     """The same rotor in a `campbell` study with `linearise: true` failed the case with the
     RuntimeError; now the case is done, the log and case.json list the lost crossing and the
-    crossing found from the damped mode (2836.9 rpm, as `modal --linearise`)."""
+    crossing found from the damped mode (2836.9 rpm, as `modal --linearise`; 6462.8 rpm the
+    damped rotor's own)."""
     (tmp_path / "m.yaml").write_text(COMPRESSOR.read_text())
     (tmp_path / "s.yaml").write_text(
         "study: c\nmodel: m.yaml\nanalysis: {type: campbell, speed_range_rpm: [0, 10000], "
@@ -307,7 +311,7 @@ def test_campbell_lists_a_lost_crossing_and_says_the_sfd_is_linearised(tmp_path,
     assert summary["nonlinear_elements"] == {"sfdbrg.sfd": "linearised"}
     (lost,) = summary["critical_speeds_not_found"]
     assert lost["undamped_rpm"] == pytest.approx(2895.0, abs=0.05)
-    assert [round(c["rpm"], 1) for c in summary["critical_speeds"]] == [2836.9]
+    assert [round(c["rpm"], 1) for c in summary["critical_speeds"]] == [2836.9, 6462.8]
 
 
 def test_api684_figure_shows_the_critical_on_its_curve_and_the_panel_says_sfd_left_out():

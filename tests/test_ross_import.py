@@ -355,3 +355,21 @@ def test_a_bearing_linked_to_a_pedestal_mass_is_an_error_naming_the_bearing(tmp_
     with pytest.raises(InputError) as err:
         read_ross(path)
     assert err.value.path == "BearingElement_Bearing 0" and "series stiffness" in str(err.value)
+
+
+def test_a_mode_that_exists_only_through_damping_has_its_critical_speed(tmp_path):
+    """Reference: ROSS 3.1.0 `run_critical_speed(num_modes=16)` of its compressor: a forward
+    critical at 19413.85 rpm (log dec 0.9619), a seal-damped mode with no root in the undamped
+    synchronous problem that seeds the search, so it was missing (9962.3, 21558.4, 23727.0 rpm
+    only). The modes an unbalance drives at the range's middle and top now seed it too. ROSS's
+    other crossings in the range are here as well, except its backward one at 17442 rpm, whose
+    orbits are circular to 0.13 % (forward circles' share: no unbalance drives it)."""
+    model, _ = converted("compressor_example", tmp_path)
+    crit = modal.critical_speeds(model, (0.0, 25000.0), n=20)
+    ross = {9647.93652764: 1.80161588, 9962.29325453: 0.64516857, 19413.85204839: 0.96191897,
+            20542.21154185: 1.63732032, 21558.70514955: 1.35909178, 22514.01265898: 0.63281733,
+            23726.83286508: 0.4547457}  # fmt: skip
+    assert [c.rpm for c in crit] == pytest.approx(list(ross), rel=2e-5)
+    assert [c.log_dec for c in crit] == pytest.approx(list(ross.values()), rel=2e-4)
+    (seal,) = [c for c in crit if abs(c.rpm - 19413.85) < 1.0]
+    assert seal.whirl == "forward" and np.isnan(seal.undamped_rpm)  # no undamped seed

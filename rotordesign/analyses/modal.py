@@ -580,8 +580,44 @@ def critical_speeds(
         )
         if len(out) == n:
             break
+    if damped and len(out) < n:
+        out += _damped_only(rotor, system, pencil, out, (lo, hi), ell, 2 * len(seeds) + 8)
     out.sort(key=lambda c: c.rpm)  # a crossing found from a damped mode may come out of order
-    return [dataclasses.replace(c, order=i) for i, c in enumerate(out, 1)]
+    return [dataclasses.replace(c, order=i) for i, c in enumerate(out[:n], 1)]
+
+
+def _damped_only(rotor, system, pencil, found, bounds, ell, n_modes: int) -> list[CriticalSpeed]:
+    """Crossings of damped modes that have no undamped seed: modes that exist only through
+    damping (ROSS's compressor: a seal-damped forward mode, 323.6 Hz and δ 0.96 at its
+    critical speed 19413.9 rpm, which the undamped synchronous problem has no root for). The
+    modes an unbalance drives at the range's middle and top speeds whose frequency lies in the
+    range are followed from their own shapes to where they meet the 1× line; a crossing already
+    found (within 0.5 %) is skipped. Their ``undamped_rpm`` is nan (no seed)."""
+    lo, hi = bounds
+    out: list[CriticalSpeed] = []
+    for speed in sorted({0.5 * (lo + hi), hi}):
+        if speed <= 0:
+            continue
+        for m in natural_frequencies(rotor, speed, n_modes=n_modes, system=system):
+            w = m.hz * TWO_PI
+            if not lo <= w <= hi or not unbalance_excited(m.shape, ell):
+                continue
+            if any(eigen.mac(m.shape, c.shape) > 0.9 for c in [*found, *out]):
+                continue  # a known crossing's branch (the same shape): not followed again
+            try:
+                crossing, lam, shape = eigen.damped_crossing(pencil, w, m.shape)
+            except RuntimeError:
+                continue
+            rpm = 60 * crossing / TWO_PI
+            if not lo <= crossing <= hi or not unbalance_excited(shape, ell):
+                continue
+            if any(abs(rpm - c.rpm) <= 5e-3 * c.rpm for c in [*found, *out]):
+                continue
+            shape = normalise(shape)
+            zeta = float(-lam.real / abs(lam))
+            out.append(CriticalSpeed(0, rpm, rpm / 60, whirl_of(shape, ell), zeta, float("nan"),
+                                     shape))  # fmt: skip
+    return out
 
 
 # --- Campbell diagram ---------------------------------------------------------------------------
