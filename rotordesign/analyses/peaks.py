@@ -120,9 +120,11 @@ class LinearReference:
 
 def linear_reference(
     model: RotorModel, locations: tuple[str, ...], speed_range_rpm: tuple[float, float],
-    n_speeds: int = 601, n_critical: int = 3,
+    n_speeds: int = 601, n_critical: int = 1000,
 ) -> LinearReference:  # fmt: skip
-    """Linear rotor (SFD and cubic forces left out) on a fine grid, and its critical speeds."""
+    """Linear rotor (SFD and cubic forces left out) on a fine grid, and its critical speeds:
+    every one in the range (the first three only put a rotor's 4th … 8th critical into the 3rd
+    window, and paired the linear peak at 8725 rpm with the nonlinear one at 5709 rpm)."""
     from rotordesign.analyses.frequency_response import unbalance_response
     from rotordesign.analyses.modal import critical_speeds
     from rotordesign.model.assembly import assemble
