@@ -373,3 +373,19 @@ def test_a_mode_that_exists_only_through_damping_has_its_critical_speed(tmp_path
     assert [c.log_dec for c in crit] == pytest.approx(list(ross.values()), rel=2e-4)
     (seal,) = [c for c in crit if abs(c.rpm - 19413.85) < 1.0]
     assert seal.whirl == "forward" and np.isnan(seal.undamped_rpm)  # no undamped seed
+
+
+def test_peak_windows_cover_every_critical_of_the_linear_rotor(tmp_path):
+    """The hb peak table compares, per critical speed, the linear and the nonlinear peak in a
+    window around it. With the first three criticals only, ROSS's anisotropic rotor's 4th–8th
+    (5872 … 10599 rpm, ROSS's run_critical_speed) fell into the 3rd window, which paired the
+    linear peak at 8725 rpm with a nonlinear one at 5709 rpm. Reference: ROSS's list."""
+    from rotordesign.analyses import peaks
+
+    model, _ = converted("rotor_timoshenko_anisotropic", tmp_path)
+    ref = peaks.linear_reference(model, (), (2000.0, 9000.0), n_speeds=11)
+    assert list(ref.critical_rpm) == pytest.approx(
+        [3080.05, 3773.55, 5734.88, 5871.93, 7273.93, 8717.97, 9931.08, 10599.38], rel=1e-3
+    )  # the table's windows use the undamped roots: within 6e-4 of ROSS's damped crossings
+    (last,) = [w for w in peaks.windows(list(ref.critical_rpm), (2000.0, 9000.0)) if w[0] == 6]
+    assert last[2] > 8000 and last[3] == 9000.0  # 8725 rpm and 5709 rpm are not in one window
