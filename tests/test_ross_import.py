@@ -388,4 +388,4 @@ def test_peak_windows_cover_every_critical_of_the_linear_rotor(tmp_path):
         [3080.05, 3773.55, 5734.88, 5871.93, 7273.93, 8717.97, 9931.08, 10599.38], rel=1e-3
     )  # the table's windows use the undamped roots: within 6e-4 of ROSS's damped crossings
     (last,) = [w for w in peaks.windows(list(ref.critical_rpm), (2000.0, 9000.0)) if w[0] == 6]
-    assert last[2] > 8000 and last[3] == 9000.0  # 8725 rpm and 5709 rpm are not in one window
+    assert 7900 < last[2] < 8725 and last[3] == 9000.0  # 8725 rpm in it, 5709 rpm not
