@@ -42,5 +42,15 @@ def did_you_mean(key: object, allowed) -> str:
 
     by_lower = {str(a).lower(): str(a) for a in allowed}
     k = str(key).lower()
-    close = [k] if k in by_lower else difflib.get_close_matches(k, list(by_lower), 1, 0.6)
+    if k in by_lower:
+        return f"; did you mean {by_lower[k]!r}?"
+    # then letters typed for the digits they look like (Bearing_O for Bearing_0: difflib rates
+    # Bearing_2 as close), then difflib
+    looks = {a.translate(LOOKALIKE): a for a in by_lower}
+    if k.translate(LOOKALIKE) in looks:
+        return f"; did you mean {by_lower[looks[k.translate(LOOKALIKE)]]!r}?"
+    close = difflib.get_close_matches(k, list(by_lower), 1, 0.6)
     return f"; did you mean {by_lower[close[0]]!r}?" if close else ""
+
+
+LOOKALIKE = str.maketrans("oli", "011")  # lower-case letters read as the digits they resemble

@@ -138,6 +138,9 @@ BAD_STUDIES = {
     "study_grid_unknown_kind": ("grid.cartesian", "unknown key"),
     "study_option_wrong_type": ("analysis.speeds_rpm", "expected a list of numbers, got str"),
     "study_outputs_unknown_node": ("outputs.nodes[1]", "no support or mass 'support3'"),
+    # a ROSS user's slips: a node name in the wrong case got no hint
+    "study_outputs_node_wrong_case": ("outputs.nodes[1]", "did you mean 'disk'?"),
+    "study_override_letter_o_for_zero": ("overrides.masses.dO.m", "did you mean 'd0'?"),  # not d1
     "study_bad_name": ("study", "a folder"),
     "study_duplicate_grid_key": ("grid.product.supports.left.k_b", "duplicate key"),
     "study_missing_analysis_type": ("analysis.type", "missing"),

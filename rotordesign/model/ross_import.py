@@ -332,7 +332,8 @@ class _Converter:
             speeds = b["frequency"]
             self.warn(
                 f"{key}: coefficients tabulated over the whirl frequency are taken at the "
-                "spin speed (the same in synchronous analyses, not in modal analysis)"
+                "spin speed, as ROSS's run_modal does by default (exact in synchronous analyses; "
+                "at each mode's own whirl frequency, ROSS's frequency= option, modes differ)"
             )
         tables = {
             ours: [float(v) for v in _as_list(b.get(theirs, 0.0))]

@@ -19,7 +19,7 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
-from rotordesign.errors import InputError, join, unknown_key
+from rotordesign.errors import InputError, did_you_mean, join, unknown_key
 from rotordesign.model.config import RotorModel
 from rotordesign.model.rest import RestError
 from rotordesign.model.yaml_io import (
@@ -313,8 +313,10 @@ def _check_nodes(outputs: Outputs, model: RotorModel, file: str) -> None:
     for i, node in enumerate(outputs.nodes):
         if node not in names:
             have = ", ".join(sorted(names))
+            seal = " (a seal is no output node: give its position in analysis.positions)"
+            hint = seal if node in {s.name for s in model.seals} else did_you_mean(node, names)
             raise InputError(
-                file, join("outputs.nodes", i), f"no support or mass {node!r} ({have})"
+                file, join("outputs.nodes", i), f"no support or mass {node!r} ({have}){hint}"
             )
 
 

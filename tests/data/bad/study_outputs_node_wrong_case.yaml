@@ -1,0 +1,4 @@
+study: bad_study
+model: ../good/small_rotor.yaml
+analysis: {type: python:_fake_analysis}
+outputs: {nodes: [left, Disk]}
