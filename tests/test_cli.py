@@ -281,7 +281,35 @@ def test_every_committed_study_is_plausible():
     studies = sorted((TESTS.parent / "studies").glob("*.yaml"))
     studies = [s for s in studies if is_study_mapping(read_yaml(s))]  # not the model files
     assert studies
-    assert [w for s in studies for w in study_warnings(load_study(s))] == []
+    warned = {s.name: study_warnings(load_study(s)) for s in studies}
+    # the one true alarm: the compressor studies (ROSS's compressor example and its tables)
+    # run below 4000 rpm or above 11000 rpm, outside some of its bearing and seal tables
+    extrapolating = {"compressor_campbell.yaml", "compressor_sfd_campbell.yaml",
+                     "compressor_sfd_hb.yaml"}  # fmt: skip
+    assert {n for n, w in warned.items() if w} == extrapolating
+    for name in extrapolating:
+        (line,) = warned[name]
+        assert "beyond the speed table of" in line and "extrapolated linearly" in line
+
+
+def test_a_speed_table_left_by_the_analysis_is_warned_about(tmp_path, capsys):
+    """ROSS warns where its coefficient tables are used outside their speed range; rotordesign
+    extrapolated without a word. Reference: the table's own first and last speeds."""
+    text = (
+        (GOOD / "small_rotor.yaml")
+        .read_text()
+        .replace(
+            "left: {position: 0.0, k_b: 1e6}",
+            "left: {position: 0.0, speed_rpm: [1000, 3000], k_b: [1.0e6, 2.0e6]}",
+        )
+    )
+    (tmp_path / "m.yaml").write_text(text)
+    for top, warns in ((2500, False), (4000, True)):
+        analysis = f"{{type: campbell, speed_range_rpm: [1000, {top}]}}"
+        (tmp_path / "s.yaml").write_text(f"study: s\nmodel: m.yaml\nanalysis: {analysis}\n")
+        assert main(["check", str(tmp_path / "s.yaml")]) == 0
+        err = capsys.readouterr().err
+        assert ("supports.left (1000–3000 rpm)" in err) == warns, err
 
 
 def test_speeds_typed_in_hz_are_warned_about(tmp_path, capsys):

@@ -19,6 +19,8 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
+import numpy as np
+
 from rotordesign.errors import InputError, did_you_mean, join, unknown_key
 from rotordesign.model.config import RotorModel
 from rotordesign.model.rest import RestError
@@ -30,6 +32,7 @@ from rotordesign.model.yaml_io import (
     with_value,
 )
 from rotordesign.typed_mapping import convert, from_mapping, value_error
+from rotordesign.units import RPM
 
 _TOP = ("study", "description", "model", "overrides", "grid", "analysis", "outputs")
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
@@ -193,7 +196,7 @@ def study_warnings(study: Study, limit: int = 10) -> list[str]:
         for line in plausibility_warnings(case.model, study.model_data):
             if line not in seen and line + f" (grid case {case.case_id})" not in seen:
                 seen[line + (f" (grid case {case.case_id})" if case.values else "")] = None
-    lines = list(seen) + speed_unit_warnings(study)
+    lines = list(seen) + speed_unit_warnings(study) + table_range_warnings(study)
     more = [f"... and {len(lines) - limit} more warnings"] if len(lines) > limit else []
     return out + lines[:limit] + more
 
@@ -203,13 +206,47 @@ SPEED_FIELDS = ("speed_range_rpm", "speeds_rpm", "operating_range_rpm", "critica
                 "orbit_speeds_rpm")  # fmt: skip
 
 
+def _analysis_speeds(study: Study) -> tuple[float, float] | None:
+    """(lowest, highest) of the analysis speed fields (:data:`SPEED_FIELDS`) over the cases
+    [rpm], or None without one."""
+    values = []
+    for options in [study.options] + [c.options for c in study.cases]:
+        if not dataclasses.is_dataclass(options):
+            continue
+        for f in dataclasses.fields(options):
+            value = getattr(options, f.name)
+            if f.name in SPEED_FIELDS and value is not None:
+                values += [float(v) for v in np.ravel(np.asarray(value, dtype=float))]
+    return (min(values), max(values)) if values else None
+
+
+def table_range_warnings(study: Study) -> list[str]:
+    """One warning naming the bearings and seals whose coefficient tables the analysis' speeds
+    leave: their coefficients are extrapolated there (rotordesign.speed_table: linearly from
+    the end slope), which a table says nothing about (ROSS warns likewise)."""
+    span = _analysis_speeds(study)
+    if span is None:
+        return []
+    left = []
+    for group, items in (("supports", study.model.supports), ("seals", study.model.seals)):
+        for item in items:
+            if not item.tabulated:
+                continue
+            lo, hi = (s * RPM for s in (item.speeds[0], item.speeds[-1]))
+            if span[0] < lo * (1 - 1e-9) or span[1] > hi * (1 + 1e-9):
+                left.append(f"{group}.{item.name} ({lo:g}–{hi:g} rpm)")
+    if not left:
+        return []
+    return [f"{study.source}: the analysis runs {span[0]:g}–{span[1]:g} rpm, beyond the speed "
+            f"table of {', '.join(left)}: outside a table the coefficients are extrapolated "
+            "linearly from its end slope"]  # fmt: skip
+
+
 def speed_unit_warnings(study: Study) -> list[str]:
     """A warning per analysis speed field (:data:`SPEED_FIELDS`) whose largest value over the
     cases lies below 1/20 of the rotor's first natural frequency at rest: speeds in Hz (the range
     40–100 for 2400–6000 rpm gives nanometre orbits and no error). A warning, not an error:
     slow-roll runs are legitimate, just rare."""
-    import numpy as np
-
     from rotordesign.analyses.modal import natural_frequencies
 
     top: dict[str, float] = {}
