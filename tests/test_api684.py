@@ -391,3 +391,27 @@ def test_the_unbalance_analysis_says_when_the_rotor_is_unstable(tmp_path):
     summary = unbalance.run(ctx, unbalance.Options(speed_range_rpm=(0.0, 3000.0), n_speeds=31))
     assert summary["unstable_modes"] and all(m["log_dec"] < 0 for m in summary["unstable_modes"])
     assert any("WARNING the linear rotor is unstable at 0 rpm" in line for line in lines)
+
+
+def test_an_hb_branch_that_fails_keeps_the_linear_check(tmp_path, monkeypatch):
+    """A ROSS user's api684 case lost everything, its linear results included, when the HB
+    branch ended early ('RuntimeError: api684: the HB branch … ended early'). Now the nonlinear
+    check fails with that reason and the linear one stands. Reference: the same linear check
+    without the HB response (response: linear)."""
+    import rotordesign.hb as hb_package
+
+    class Ended:
+        status, message = "STEP_TOO_SMALL", "corrector failed near 3000.0 rpm"
+
+    monkeypatch.setattr(hb_package, "frc", lambda *a, **k: Ended())
+    lines: list[str] = []
+    model = jeffcott_with(k_bnl=1.0)
+    ctx = AnalysisContext(model, tmp_path, lines.append, False, ("disk",))
+    both = api684.run(ctx, api684.Options((2900.0, 3200.0), (1000.0, 4500.0), n_speeds=201,
+                                          response="both"))  # fmt: skip
+    ctx = AnalysisContext(model, tmp_path / "lin", lambda m: None, False, ("disk",))
+    linear = api684.run(ctx, api684.Options((2900.0, 3200.0), (1000.0, 4500.0), n_speeds=201,
+                                            response="linear"))  # fmt: skip
+    assert "corrector failed near 3000.0 rpm" in both["hb_error"] and both["passed"] is False
+    assert both["criticals"] == linear["criticals"] and both["amplitudes"] == linear["amplitudes"]
+    assert any("the nonlinear (HB) check FAILS, the linear one stands" in m for m in lines)

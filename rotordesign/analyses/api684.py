@@ -169,9 +169,15 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
                          "response is no steady state there): FAIL")  # fmt: skip
         if undamped:
             ctx.progress(f"api684: {undamped_text(undamped)}")
+    hb_error = ""
     if "hb" in kinds:
-        curves["hb"], crit, extra = _nonlinear(ctx, full, excitation, probes, rpm, options, rotor)
-        criticals += crit
+        try:
+            curves["hb"], crit, extra = _nonlinear(ctx, full, excitation, probes, rpm, options,
+                                                   rotor)  # fmt: skip
+            criticals += crit
+        except RuntimeError as err:  # the linear check stands; the nonlinear one fails
+            hb_error = str(err)
+            ctx.progress(f"{hb_error}: the nonlinear (HB) check FAILS, the linear one stands")
     amplitudes = _amplitude_checks(curves, rpm, (lo, hi), limit)
     out = Path(ctx.out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -202,7 +208,7 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
         verdict = "PASS" if a["passed"] else "FAIL"
         ctx.progress(f"api684: {a['response']} {a['location']}: {value} in the operating range, "
                      f"limit {limit * 1e6:.3g}: {verdict}{note}")  # fmt: skip
-    if "hb" not in kinds:  # the standard keys from the linear response
+    if "hb" not in curves and "linear" in curves:  # the standard keys from the linear response
         from rotordesign.analyses.summary_keys import at, standard
 
         extra["summary"] = standard({n: at(float(a.max()), float(rpm[np.argmax(a)]), "amplitude_m")
@@ -210,6 +216,7 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
     verdicts = [c.passed for c in criticals] + [a["passed"] for a in amplitudes]
     verdicts += [not extra.get("jumps_in_range"), not extra.get("bistable_in_range")]
     verdicts.append(not unstable)
+    verdicts.append(not hb_error)
     summary = {
         "passed": bool(all(verdicts)),
         "load_kg": W,
@@ -220,6 +227,7 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
         "criticals": [c.as_dict() for c in criticals],
         "amplitudes": amplitudes,
         "linear_unstable_modes": unstable,  # a mode with log dec < 0 in the operating range
+        "hb_error": hb_error or None,  # why the nonlinear response was not computed
         **extra.pop("summary", {}),
         **extra,
         "time_s": time.perf_counter() - start,
