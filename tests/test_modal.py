@@ -338,5 +338,10 @@ def test_campbell_with_an_operating_range_gives_separation_margins(tmp_path):
     assert row["separation_margin_pct"].split()[0] == f"{m['margin_pct']:.1f}"
     assert "SM " in format_rows([row])[0]
     assert (tmp_path / "b" / "campbell.png").exists()
+    # the study table's verdict column: every critical's margin met (a ROSS user found the
+    # PASS/FAIL lines in the log only)
+    passed = all(x["passed"] for x in summary["separation_margins"])
+    assert summary["passed"] is passed and row["verdict"] == ("PASS" if passed else "FAIL")
+    assert "passed" not in first  # no operating range: nothing judged, no verdict
     with pytest.raises(ValueError):
         campbell.Options(operating_range_rpm=(9000.0, 8000.0))

@@ -166,6 +166,8 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
             for m in rest
         ],
         "separation_margins": margins,
+        # with an operating range: every critical's margin met (the study table's verdict)
+        **({"passed": all(m["passed"] for m in margins)} if margins else {}),
         "min_log_dec": float(np.nanmin(camp.log_dec)),
         "linearised": [e.name for e in system.linear if e.name.endswith(".linearised")],
         "branch_whirl": list(camp.branch_whirl),
