@@ -206,27 +206,28 @@ SPEED_FIELDS = ("speed_range_rpm", "speeds_rpm", "operating_range_rpm", "critica
                 "orbit_speeds_rpm")  # fmt: skip
 
 
-def _analysis_speeds(study: Study) -> tuple[float, float] | None:
-    """(lowest, highest) of the analysis speed fields (:data:`SPEED_FIELDS`) over the cases
-    [rpm], or None without one."""
-    values = []
+def _analysis_speeds(study: Study) -> dict[str, list[float]]:
+    """{field: its values [rpm] over the study's and every case's options} of the analysis
+    speed fields (:data:`SPEED_FIELDS`) that are set."""
+    out: dict[str, list[float]] = {}
     for options in [study.options] + [c.options for c in study.cases]:
         if not dataclasses.is_dataclass(options):
             continue
         for f in dataclasses.fields(options):
             value = getattr(options, f.name)
             if f.name in SPEED_FIELDS and value is not None:
-                values += [float(v) for v in np.ravel(np.asarray(value, dtype=float))]
-    return (min(values), max(values)) if values else None
+                out.setdefault(f.name, []).extend(np.ravel(np.asarray(value, dtype=float)))
+    return {name: values for name, values in out.items() if values}
 
 
 def table_range_warnings(study: Study) -> list[str]:
     """One warning naming the bearings and seals whose coefficient tables the analysis' speeds
     leave: their coefficients are extrapolated there (rotordesign.speed_table: linearly from
     the end slope), which a table says nothing about (ROSS warns likewise)."""
-    span = _analysis_speeds(study)
-    if span is None:
+    speeds = [v for values in _analysis_speeds(study).values() for v in values]
+    if not speeds:
         return []
+    span = (min(speeds), max(speeds))
     left = []
     for group, items in (("supports", study.model.supports), ("seals", study.model.seals)):
         for item in items:
@@ -249,16 +250,7 @@ def speed_unit_warnings(study: Study) -> list[str]:
     slow-roll runs are legitimate, just rare."""
     from rotordesign.analyses.modal import natural_frequencies
 
-    top: dict[str, float] = {}
-    for options in [study.options] + [c.options for c in study.cases]:
-        if not dataclasses.is_dataclass(options):
-            continue
-        for f in dataclasses.fields(options):
-            value = getattr(options, f.name)
-            if f.name in SPEED_FIELDS and value is not None:
-                values = np.ravel(np.asarray(value, dtype=float))
-                if values.size:
-                    top[f.name] = max(top.get(f.name, 0.0), float(values.max()))
+    top = {name: float(max(values)) for name, values in _analysis_speeds(study).items()}
     if not top:
         return []
     try:
