@@ -456,3 +456,23 @@ def test_every_shaft_size_warning_names_the_rotor_mass(shaft, mass):
     found = plausibility_warnings(model_from_mapping(data, "t.yaml"))
     sizes = [w for w in found if "shaft radius" in w or "long, above" in w or "weighs" in w]
     assert sizes and all(f"the rotor weighs {mass} kg" in w for w in sizes), found
+
+
+def test_a_warning_on_a_value_the_study_set_names_the_study(tmp_path, capsys):
+    """An SFD added by a study's overrides with its geometry in mm: the warnings named the
+    model file only, which has no SFD (a ROSS user searched it); errors already said "set by".
+    Reference: the study file's own overrides (the field set there, and one that is not)."""
+    (tmp_path / "m.yaml").write_text(
+        (GOOD / "small_rotor.yaml").read_text().replace("E: 2.1e11", "E: 2.1e5")  # GPa slip
+    )
+    (tmp_path / "s.yaml").write_text(
+        "study: s\nmodel: m.yaml\noverrides:\n"
+        "  supports.left.sfd: {mu: 0.03, R: 30, L: 12, C: 0.1}\n"
+        "analysis: {type: 'python:_fake_analysis'}\n"
+    )
+    assert main(["check", str(tmp_path / "s.yaml")]) == 0
+    err = capsys.readouterr().err.splitlines()
+    (r_line,) = [w for w in err if "supports.left.sfd.R:" in w]
+    assert r_line.endswith(f"(set by {tmp_path / 's.yaml'}: overrides)")
+    (e_line,) = [w for w in err if "material.E:" in w]
+    assert "set by" not in e_line  # the model's own number

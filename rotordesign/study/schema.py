@@ -196,9 +196,24 @@ def study_warnings(study: Study, limit: int = 10) -> list[str]:
         for line in plausibility_warnings(case.model, study.model_data):
             if line not in seen and line + f" (grid case {case.case_id})" not in seen:
                 seen[line + (f" (grid case {case.case_id})" if case.values else "")] = None
-    lines = list(seen) + speed_unit_warnings(study) + table_range_warnings(study)
+    lines = [_blamed(line, study) for line in seen]
+    lines += speed_unit_warnings(study) + table_range_warnings(study)
     more = [f"... and {len(lines) - limit} more warnings"] if len(lines) > limit else []
     return out + lines[:limit] + more
+
+
+def _blamed(line: str, study: Study) -> str:
+    """A model warning (``FILE: field.path: …``) with "(set by STUDY: overrides)" where the
+    study's overrides wrote that field or a mapping holding it, as the errors say: the warning
+    named the model file, which a user then searched in vain for an SFD the study had added."""
+    parts = line.split(": ", 2)
+    if len(parts) < 3:
+        return line
+    field = parts[1]
+    paths = [str(p) for p in (study.raw.get("overrides") or {})]
+    if any(field == p or field.startswith(p + ".") or field.startswith(p + "[") for p in paths):
+        return f"{line} (set by {study.source}: overrides)"
+    return line
 
 
 SLOW_ROLL = 20  # an analysis whose every speed is below 1/SLOW_ROLL of the first natural frequency
