@@ -277,3 +277,23 @@ def test_waterfall_order_labels_apart_and_a_height_scale():
         for j in range(i + 1, len(boxes)):
             assert not boxes[i].overlaps(boxes[j]), (orders[i].get_text(), orders[j].get_text())
     assert any("10 µm (the largest line)" in t.get_text() for t in ax.texts)
+
+
+def test_unbalance_figure_has_the_phase_panel_of_a_bode_plot():
+    """An engineer reads an unbalance response as a Bode plot: amplitude and phase. Reference:
+    a single-DOF resonance, phase −atan2(cω, k − mω²) from 0° through −90° at ω_n to −180°;
+    given wrapped to (−180°, 180°], the panel draws it continuous (unwrapped)."""
+    from rotordesign.plots.frc_plots import plot_frc
+
+    rpm = np.linspace(1000.0, 9000.0, 401)
+    w, wn, zeta = rpm * np.pi / 30, 5000 * np.pi / 30, 0.05
+    h = 1 / (wn**2 - w**2 + 2j * zeta * wn * w)
+    wrapped = np.degrees(np.angle(h * np.exp(-0.9j * np.pi)))  # a −162° offset: it wraps
+    fig = plot_frc(rpm, {"x": np.abs(h)}, phases={"x": wrapped}, forces={"s": np.abs(h)})
+    amp, phase, force = fig.axes
+    assert phase.get_ylabel() == "phase of v [deg]" and force.get_xlabel() == "spin speed [rpm]"
+    (line,) = phase.get_lines()
+    y = line.get_ydata()
+    assert np.max(np.abs(np.diff(y))) < 10  # no 360° jump
+    exact = -np.degrees(np.arctan2(2 * zeta * wn * w, wn**2 - w**2)) - 162.0
+    assert np.allclose(y - y[0], exact - exact[0], atol=1e-9)

@@ -132,7 +132,7 @@ def run(ctx: AnalysisContext, options: Options) -> dict:
             resp.rpm, {n: a for n, (a, _) in axes.items()}, found, log=options.log_scale,
             title=f"{ctx.model.name}: linear unbalance response"
             + (f"\n({nonlinear_text(nonlinear)})" if nonlinear else ""), forces=forces,
-            force_peaks=peak_forces,
+            force_peaks=peak_forces, phases=phase,
         )  # fmt: skip
         fig.savefig(out / "frc_linear.png", dpi=120)
     summary_peaks = {

@@ -22,13 +22,27 @@ def plot_frc(
     log: bool = False,
     forces: Mapping[str, np.ndarray] | None = None,
     force_peaks: Mapping[str, Sequence[tuple[float, float]]] | None = None,
+    phases: Mapping[str, np.ndarray] | None = None,
 ) -> Figure:
     """One curve per location; ``peaks[name]`` are objects with ``rpm`` and ``amplitude`` [m];
-    ``forces[support]`` [N]: a second panel with the force on the casing at each support, drawn
-    through ``force_peaks[support]`` = [(rpm, force [N])] (the forces at the refined peaks)."""
+    ``forces[support]`` [N]: a panel below with the force on the casing at each support, drawn
+    through ``force_peaks[support]`` = [(rpm, force [N])] (the forces at the refined peaks);
+    ``phases[name]`` [deg] (a linear response): a phase panel under the amplitudes, the Bode
+    plot's lower half (unwrapped: the phase falls by 180° through each resonance)."""
+    rows = 1 + bool(forces) + bool(phases)
+    fig = Figure(figsize=(8, 4.8 + 2.8 * (rows - 1)), layout="constrained")
+    axes = list(np.atleast_1d(fig.subplots(rows, 1, sharex=True)))
+    ax = axes[0]
+    if phases:
+        ax_p = axes[1]
+        for k, (name, ph) in enumerate(phases.items()):
+            ax_p.plot(rpm, np.degrees(np.unwrap(np.radians(ph))), "-", color=f"C{k}", lw=1.2,
+                      label=name)  # fmt: skip
+        ax_p.set_ylabel("phase of v [deg]")
+        ax_p.set_xlabel("" if forces else "spin speed [rpm]")
+        ax_p.grid(True, alpha=0.3)
     if forces:
-        fig = Figure(figsize=(8, 7.6), layout="constrained")
-        ax, ax_f = fig.subplots(2, 1, sharex=True)
+        ax_f = axes[-1]
         for k, (name, f) in enumerate(forces.items()):
             x, y = with_peaks(rpm, f, (force_peaks or {}).get(name, ()))
             ax_f.plot(x, y, "-", color=f"C{k}", lw=1.5, label=name)
@@ -39,8 +53,6 @@ def plot_frc(
         ax_f.set_ylabel("force on the casing, max |F| [N]")
         ax_f.grid(True, alpha=0.3)
         ax_f.legend(fontsize=8)
-    else:
-        ax = Figure(figsize=(8, 4.8), layout="constrained").subplots()
     labels = []
     for k, (name, amp) in enumerate(amplitudes.items()):
         found = [(p.rpm, p.amplitude) for p in (peaks or {}).get(name, ())]
@@ -54,7 +66,7 @@ def plot_frc(
         ax.set_yscale("log")
         ax.set_ylim(bottom=_log_floor(ax, amplitudes, 1e6))
     ax.set_xlim(float(rpm[0]), float(rpm[-1]))
-    ax.set_xlabel("" if forces else "spin speed [rpm]")
+    ax.set_xlabel("" if rows > 1 else "spin speed [rpm]")
     ax.set_ylabel("amplitude (max orbit radius) [µm]")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
