@@ -389,3 +389,53 @@ def test_peak_windows_cover_every_critical_of_the_linear_rotor(tmp_path):
     )  # the table's windows use the undamped roots: within 6e-4 of ROSS's damped crossings
     (last,) = [w for w in peaks.windows(list(ref.critical_rpm), (2000.0, 9000.0)) if w[0] == 6]
     assert 7900 < last[2] < 8725 and last[3] == 9000.0  # 8725 rpm in it, 5709 rpm not
+
+
+def test_rayleigh_damping_of_a_ross_rotor_is_imported_as_ross_applies_it(tmp_path):
+    """A ROSS user's rotor with Rotor(alpha=2, beta=2e-5): ROSS puts βK of the rotor without its
+    bearings into C, rotordesign put β K with them (a warning only: the 439.5 Hz mode's δ came
+    out 0.696 against ROSS's 0.591). Now `damping.rayleigh.stiffness: shaft`, written by the
+    import. Reference: ROSS 3.1.0 run_modal of the file (damped frequencies [Hz], log decs)."""
+    mapping, warnings = read_ross(DATA / "rayleigh_rotor.toml")
+    assert mapping["damping"] == {"rayleigh": {"alpha": 2.0, "beta": 2e-5, "stiffness": "shaft"}}
+    assert not [w for w in warnings if "Rayleigh" in w]
+    out = tmp_path / "r.yaml"
+    write_model(mapping, out, source="rayleigh_rotor.toml", warnings=warnings)
+    model = load_model(out)
+    ross = {
+        0.0: ([47.730768519, 47.730768519, 217.383615119, 217.383615121, 346.296163054,
+               346.296163056],
+              [0.04797464, 0.04797464, 0.213579866, 0.213579866, 0.516343811, 0.516343811]),
+        9000.0: ([45.787406248, 49.327391204, 178.130038748, 244.459820155, 320.245553172,
+                  378.155799034],
+                 [0.046275179, 0.049528502, 0.193281305, 0.234113009, 0.42537455, 0.615543586]),
+    }  # fmt: skip
+    for rpm, (hz, log_dec) in ross.items():
+        modes = modal.natural_frequencies(model, rpm / RPM, 6)
+        np.testing.assert_allclose([m.hz for m in modes], hz, rtol=2e-9)
+        np.testing.assert_allclose([m.log_dec for m in modes], log_dec, rtol=2e-7)
+
+
+def test_shaft_only_rayleigh_puts_no_beta_damper_into_the_supports_forces(tmp_path):
+    """With βK of the shaft alone, no support's β k is in C, so the force it passes to the
+    casing has no β k u̇ part (with the default, K with the bearings, it has; forces/transmitted).
+    Reference: C itself — the support DOFs' β k entries are in C only with the default."""
+    from dataclasses import replace
+
+    from rotordesign.forces.transmitted import rotor_supports
+    from rotordesign.model.assembly import assemble, rotor_system
+
+    mapping, warnings = read_ross(DATA / "rayleigh_rotor.toml")
+    out = tmp_path / "r.yaml"
+    write_model(mapping, out, source="x", warnings=warnings)
+    shaft = load_model(out)
+    every = replace(shaft, damping=replace(shaft.damping, stiffness="all"))
+    parts = {}
+    for name, model in (("shaft", shaft), ("all", every)):
+        rotor = assemble(model)
+        supports = rotor_supports(model, rotor_system(model, rotor))
+        parts[name] = sum(len(s.linear) for s in supports)
+    n_constant = sum(not s.tabulated for s in shaft.supports + shaft.seals)
+    assert parts["all"] == parts["shaft"] + n_constant  # one β k damper per constant element
+    C_shaft, C_all = assemble(shaft).C.toarray(), assemble(every).C.toarray()
+    assert not np.allclose(C_shaft, C_all)

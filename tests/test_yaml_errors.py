@@ -92,6 +92,7 @@ BAD_MODELS = {
     "damping_modal_zeta_ge_1": ("damping.modal.zeta", "must be < 1"),
     "damping_two_kinds": ("damping", "expected {rayleigh: {alpha, beta}}"),
     "damping_negative_alpha": ("damping.rayleigh.alpha", "must be ≥ 0"),
+    "damping_rayleigh_bad_stiffness": ("damping.rayleigh.stiffness", "'bearings'"),
     "material_unknown_key": ("material.yield_strength", "unknown key (allowed: E, G, name,"),
     "support_position_text": ("supports.s1.position", "expected a number, got str 'left end'"),
     "merge_tolerance_negative": ("mesh.merge_tolerance", "must be ≥ 0"),

@@ -188,18 +188,20 @@ def assemble(model: RotorModel) -> Rotor:
     nodes = build_nodes(model)
     sections = element_sections(model, nodes)
     M, K, G = shaft_matrices(nodes, sections, model.beam, model.sleeves)
+    K_shaft = K.copy()  # Rayleigh's K where damping.rayleigh.stiffness is "shaft" (ROSS's)
     C = np.zeros_like(M)
     for m in model.masses:
         add_point_mass(M, G, point_vectors(nodes, m.position), m.m, m.J_d, m.J_p)
     for s in model.supports + model.seals:
         add_bearing(K, C, point_vectors(nodes, s.position), s)
-    C += structural_damping(model, M, K)
+    C += structural_damping(model, M, K_shaft if model.damping.stiffness == "shaft" else K)
     csc = sp.csc_matrix
     return Rotor(model, nodes, sections, csc(M), csc(K), csc(G), csc(C))
 
 
 def structural_damping(model: RotorModel, M: np.ndarray, K: np.ndarray) -> np.ndarray:
-    """Rayleigh αM + βK, or modal ζ on the non-rotating modes: C = M Φ diag(2ζω) Φᵀ M."""
+    """Rayleigh αM + βK (K as given: with or without the bearings, ``damping.stiffness``), or
+    modal ζ on the non-rotating modes: C = M Φ diag(2ζω) Φᵀ M."""
     d = model.damping
     if d.kind == "rayleigh":
         return d.alpha * M + d.beta * K

@@ -213,6 +213,9 @@ class Damping:
     alpha: float = 0.0  # [1/s]
     beta: float = 0.0  # [s]
     zeta: float = 0.0  # modal damping ratio, every mode
+    # Rayleigh's K: "all" (the shaft with the constant bearings and seals) or "shaft" (the shaft
+    # alone, ROSS's Rotor(alpha, beta): what import-ross writes)
+    stiffness: str = "all"
 
 
 # --- constant loads (docs/yaml.md) ---------------------------------------------------------------

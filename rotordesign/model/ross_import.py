@@ -19,8 +19,8 @@ BearingElement              a ``supports`` entry: x → v, y → w (k_vv = kxx, 
                             at every speed: numbers, no table), ``interpolation``
 SealElement                 a ``seals`` entry, the same coefficients
 PointMass                   a ``masses`` entry (mx = my required)
-parameters alpha, beta      ``damping: {rayleigh: …}`` (ROSS applies βK to the rotor without its
-                            bearings, rotordesign to K with them: warned)
+parameters alpha, beta      ``damping: {rayleigh: {alpha, beta, stiffness: shaft}}`` (ROSS
+                            applies βK to the rotor without its bearings: so does ``shaft``)
 ==========================  ======================================================================
 
 Names are the elements' ``tag`` s, case kept (``brgA`` stays ``brgA``); characters other than
@@ -369,12 +369,8 @@ class _Converter:
             "modal_damping_ratio"
         ):
             self.warn("modal damping ratios of the ROSS rotor are not converted (left out)")
-        if alpha or beta:
-            self.warn(
-                "Rayleigh damping: ROSS applies βK to the rotor without its bearings, "
-                "rotordesign to K with them"
-            )
-            return {"rayleigh": {"alpha": alpha, "beta": beta}}
+        if alpha or beta:  # ROSS: C = αM + βK of the rotor without its bearings
+            return {"rayleigh": {"alpha": alpha, "beta": beta, "stiffness": "shaft"}}
         return None
 
     def _number(self, item: dict, field: str, key: str) -> float:

@@ -158,7 +158,10 @@ def symbolic_rotor(model: RotorModel, design: Sequence[str], rotor: Rotor | None
     K = ca.SX(ca.sparsify(ca.DM(K0))) + K
     G = ca.SX(ca.sparsify(ca.DM(G0))) + G
     d = model.damping
-    if d.kind == "rayleigh":
+    if d.kind == "rayleigh" and d.stiffness == "shaft":  # the shaft's K: no design variable in it
+        K_shaft = shaft_matrices(nodes, rotor.element_sections, model.beam, model.sleeves)[1]
+        C = C + d.alpha * M + d.beta * ca.SX(ca.sparsify(ca.DM(K_shaft)))
+    elif d.kind == "rayleigh":
         C = C + d.alpha * M + d.beta * K
     elif d.kind == "modal":
         # modal damping needs an eigen-decomposition: kept at the baseline design (stated)

@@ -434,10 +434,14 @@ def _damping(value: Any, f: str) -> Damping:
     p = join("damping", kind)
     if not isinstance(params, dict):
         raise InputError(f, p, f"expected a mapping of {', '.join(kinds[kind])}")
+    optional = ("stiffness",) if kind == "rayleigh" else ()
     for k in params:
-        if k not in kinds[kind]:
-            raise InputError(f, join(p, str(k)), unknown_key(k, kinds[kind]))
-    values = {}
+        if k not in kinds[kind] + optional:
+            raise InputError(f, join(p, str(k)), unknown_key(k, kinds[kind] + optional))
+    values: dict[str, Any] = {}
+    if "stiffness" in params:
+        values["stiffness"] = convert(params["stiffness"], Literal["all", "shaft"], f,
+                                      join(p, "stiffness"))  # fmt: skip
     for k in kinds[kind]:
         if k not in params:
             raise InputError(f, join(p, k), "missing (required field)")
