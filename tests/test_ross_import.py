@@ -439,3 +439,21 @@ def test_shaft_only_rayleigh_puts_no_beta_damper_into_the_supports_forces(tmp_pa
     assert parts["all"] == parts["shaft"] + n_constant  # one β k damper per constant element
     C_shaft, C_all = assemble(shaft).C.toarray(), assemble(every).C.toarray()
     assert not np.allclose(C_shaft, C_all)
+
+
+def test_the_symbolic_model_damps_the_shaft_alone_too(tmp_path):
+    """The optimiser's CasADi model (model/symbolic.py) follows `stiffness: shaft`. Reference:
+    the numeric assembly's C at the baseline design."""
+    import casadi as ca
+
+    from rotordesign.model.assembly import assemble
+    from rotordesign.model.symbolic import symbolic_rotor
+
+    mapping, warnings = read_ross(DATA / "rayleigh_rotor.toml")
+    out = tmp_path / "r.yaml"
+    write_model(mapping, out, source="x", warnings=warnings)
+    model = load_model(out)
+    name = f"supports.{model.supports[0].name}.position"
+    sym = symbolic_rotor(model, [name])
+    C = ca.Function("C", [sym.p], [sym.C])(sym.baseline).full()
+    np.testing.assert_allclose(C, assemble(model).C.toarray(), rtol=0, atol=1e-9 * np.abs(C).max())
