@@ -49,9 +49,7 @@ def whirl_of(shape: np.ndarray, ell: float = 0.0) -> str:
     """ "forward", "backward" or "mixed" by the rule of the module docstring."""
     h = node_whirl(shape, ell)
     total, scale = h.sum(), np.abs(h).sum()
-    V, W = shape[0::2], shape[1::2]
-    size = float(np.sum((np.abs(V) ** 2 + np.abs(W) ** 2) * np.tile([1.0, ell**2], len(V) // 2)))
-    if scale <= 1e-9 * size:
+    if scale <= 1e-9 * orbit_size(shape, ell):
         return "mixed"  # straight-line orbits: no whirl sense
     disagree = np.abs(h[np.sign(h) != np.sign(total)]).sum()
     if disagree > MIXED_FRACTION * scale:
@@ -62,17 +60,21 @@ def whirl_of(shape: np.ndarray, ell: float = 0.0) -> str:
 EXCITED = 1e-2  # forward circles' share of a backward mode's orbits from which unbalance drives it
 
 
+def orbit_size(shape: np.ndarray, ell: float = 0.0) -> float:
+    """Σ (|V|² + |W|²) over the nodes, the slopes weighted by ℓ² as in :func:`node_whirl`."""
+    V, W = shape[0::2], shape[1::2]
+    return float(np.sum((np.abs(V) ** 2 + np.abs(W) ** 2) * np.tile([1.0, ell**2], len(V) // 2)))
+
+
 def forward_circle_share(shape: np.ndarray, ell: float = 0.0) -> float:
     """Σ|F|² / Σ(|F|² + |B|²) over the nodes (slopes weighted by ℓ²), F = (V + iW)/2 and
     B = (V − iW)/2 the forward and backward circles of each orbit: the part of the mode an
     unbalance (a forward-rotating force) can drive. 0 for a circular backward mode (an isotropic
-    rotor's), between 0 and ½ for the elliptical backward modes of an anisotropic one."""
-    V, W = shape[0::2], shape[1::2]
-    weight = np.tile([1.0, ell**2], len(V) // 2)
-    F2 = np.abs(V + 1j * W) ** 2 * weight
-    B2 = np.abs(V - 1j * W) ** 2 * weight
-    total = float(F2.sum() + B2.sum())
-    return float(F2.sum()) / total if total > 0 else 0.0
+    rotor's), between 0 and ½ for the elliptical backward modes of an anisotropic one. With
+    |F|² − |B|² = h (:func:`node_whirl`) and |F|² + |B|² = (|V|² + |W|²)/2 it is
+    ½ + Σh / :func:`orbit_size`."""
+    size = orbit_size(shape, ell)
+    return 0.5 + float(node_whirl(shape, ell).sum()) / size if size > 0 else 0.0
 
 
 def unbalance_excited(shape: np.ndarray, ell: float = 0.0) -> bool:

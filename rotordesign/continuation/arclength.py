@@ -142,8 +142,25 @@ class Scaled:
         return v / norm if v @ previous > 0 else -v / norm, lu_sign(lu, piv)
 
     def noise(self, y: np.ndarray, R: np.ndarray) -> float:
-        """The round-off level of the scaled residual R at y (:func:`_noise`)."""
-        return _noise(self, y, R)
+        """The round-off in the residual R evaluated at y: |R(λ + d) + R(λ − d) − 2 R(λ)| / 2
+        with d = 1e-8 of λ, the second difference, whose exact part (R_λλ d²) is far below
+        round-off while the three evaluations' round-off is independent (for a problem that
+        factorises per λ, as HB does, three factorisations). Where the linear structure is
+        ill-conditioned (a lightly damped linear mode near the speed: cond(D) ≈ 2.5e9 on a ROSS
+        rotor with undamped bearings and an SFD) the residual cannot get below ~1e-9 and the
+        corrector failed there at tol 1e-10 while Newton solved every speed; it is accepted at
+        that measured floor instead (:meth:`correct`)."""
+        d = 1e-8 * max(abs(float(y[-1])), 1.0)
+        out = []
+        for step in (d, -d):
+            yp = y.copy()
+            yp[-1] += step
+            try:
+                out.append(self.eval(yp)[0])
+            except (RuntimeError, ValueError, np.linalg.LinAlgError):
+                return 0.0
+        noise = np.abs(out[0] + out[1] - 2 * R).max() / 2
+        return float(noise) if np.isfinite(noise) else 0.0
 
     def correct(self, y_pred: np.ndarray, t: np.ndarray, settings: Settings):
         """Newton on [R(y); tᵀ(y − y_pred)] = 0. Returns (y, J, iterations) or None.
@@ -186,27 +203,6 @@ class Scaled:
 
 
 NOISE_MAX = 1e-6  # a residual this large is no round-off: never accepted on noise alone
-
-
-def _noise(S: Scaled, y: np.ndarray, R: np.ndarray) -> float:
-    """The round-off in the residual evaluated at y: |R(λ + d) + R(λ − d) − 2 R(λ)| / 2 with d =
-    1e-8 of λ, the second difference, whose exact part (R_λλ d²) is far below round-off while
-    the three evaluations' round-off is independent (for a problem that factorises per λ, as HB
-    does, three factorisations). Where the linear structure is ill-conditioned (a lightly damped
-    linear mode near the speed: cond(D) ≈ 2.5e9 on a ROSS rotor with undamped bearings and an
-    SFD) the residual cannot get below ~1e-9 and the corrector failed there at tol 1e-10 while
-    Newton solved every speed; it is accepted at that measured floor instead."""
-    d = 1e-8 * max(abs(float(y[-1])), 1.0)
-    out = []
-    for step in (d, -d):
-        yp = y.copy()
-        yp[-1] += step
-        try:
-            out.append(S.eval(yp)[0])
-        except (RuntimeError, ValueError, np.linalg.LinAlgError):
-            return 0.0
-    noise = np.abs(out[0] + out[1] - 2 * R).max() / 2
-    return float(noise) if np.isfinite(noise) else 0.0
 
 
 def orientation(J: np.ndarray, t: np.ndarray) -> float:

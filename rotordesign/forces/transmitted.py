@@ -303,7 +303,7 @@ def rotor_supports(model, system) -> tuple[Support, ...]:
     Rayleigh β K of :func:`rotordesign.model.assembly.assemble` took the constant supports' and
     seals' springs in, not the tabulated ones nor the tangents of linearised elements)."""
     d = model.damping
-    beta = d.beta if d.kind == "rayleigh" and getattr(d, "stiffness", "all") == "all" else 0.0
+    beta = d.beta if d.kind == "rayleigh" and d.stiffness == "all" else 0.0
     items = tuple(model.supports) + tuple(getattr(model, "seals", ()))
     in_K = {f"{s.name}.linear" for s in items if not getattr(s, "tabulated", False)}
     return supports_of(system, beta, in_K)
