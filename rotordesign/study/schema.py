@@ -197,7 +197,8 @@ def study_warnings(study: Study, limit: int = 10) -> list[str]:
             if line not in seen and line + f" (grid case {case.case_id})" not in seen:
                 seen[line + (f" (grid case {case.case_id})" if case.values else "")] = None
     lines = [_blamed(line, study) for line in seen]
-    lines += speed_unit_warnings(study) + table_range_warnings(study)
+    speeds = _analysis_speeds(study)  # gathered once over the cases, for both checks
+    lines += speed_unit_warnings(study, speeds) + table_range_warnings(study, speeds)
     more = [f"... and {len(lines) - limit} more warnings"] if len(lines) > limit else []
     return out + lines[:limit] + more
 
@@ -235,11 +236,12 @@ def _analysis_speeds(study: Study) -> dict[str, list[float]]:
     return {name: values for name, values in out.items() if values}
 
 
-def table_range_warnings(study: Study) -> list[str]:
+def table_range_warnings(study: Study, by_field: dict[str, list[float]]) -> list[str]:
     """One warning naming the bearings and seals whose coefficient tables the analysis' speeds
     leave: their coefficients are extrapolated there (rotordesign.speed_table: linearly from
-    the end slope), which a table says nothing about (ROSS warns likewise)."""
-    speeds = [v for values in _analysis_speeds(study).values() for v in values]
+    the end slope), which a table says nothing about (ROSS warns likewise). ``by_field``: the
+    analysis speeds, :func:`_analysis_speeds`."""
+    speeds = [v for values in by_field.values() for v in values]
     if not speeds:
         return []
     span = (min(speeds), max(speeds))
@@ -258,14 +260,14 @@ def table_range_warnings(study: Study) -> list[str]:
             "linearly from its end slope"]  # fmt: skip
 
 
-def speed_unit_warnings(study: Study) -> list[str]:
+def speed_unit_warnings(study: Study, by_field: dict[str, list[float]]) -> list[str]:
     """A warning per analysis speed field (:data:`SPEED_FIELDS`) whose largest value over the
     cases lies below 1/20 of the rotor's first natural frequency at rest: speeds in Hz (the range
     40–100 for 2400–6000 rpm gives nanometre orbits and no error). A warning, not an error:
-    slow-roll runs are legitimate, just rare."""
+    slow-roll runs are legitimate, just rare. ``by_field``: :func:`_analysis_speeds`."""
     from rotordesign.analyses.modal import natural_frequencies
 
-    top = {name: float(max(values)) for name, values in _analysis_speeds(study).items()}
+    top = {name: float(max(values)) for name, values in by_field.items()}
     if not top:
         return []
     try:
